@@ -50,28 +50,30 @@ class InvalidStateError(ParameterError):
     """A start state that is not a run, such as a foot below the ground."""
 
 
-def _check_real(name: str, value: object) -> float:
+def _check_real(name: str, value: object, valid: str = "a finite real number") -> float:
     try:
         number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise ParameterError(name, value, "a real number") from None
+        raise ParameterError(name, value, valid) from None
     if not math.isfinite(number):
-        raise ParameterError(name, value, "a finite real number")
+        raise ParameterError(name, value, valid)
     return number
 
 
 def _check_positive(name: str, value: object, unit: str) -> float:
-    number = _check_real(name, value)
+    valid = f"finite and > 0 {unit}".rstrip()
+    number = _check_real(name, value, valid)
     if number <= 0.0:
-        raise ParameterError(name, value, f"finite and > 0 {unit}".rstrip())
+        raise ParameterError(name, value, valid)
     return number
 
 
 def check_angle(name: str, value: object) -> float:
     """Validate a leg angle in radians: finite and strictly between 0 and π."""
-    number = _check_real(name, value)
+    valid = "strictly between 0 and π rad (0 < θ < 3.14159...)"
+    number = _check_real(name, value, valid)
     if not 0.0 < number < math.pi:
-        raise ParameterError(name, value, "strictly between 0 and π rad (0 < θ < 3.14159...)")
+        raise ParameterError(name, value, valid)
     return number
 
 

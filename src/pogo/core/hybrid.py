@@ -62,6 +62,8 @@ _EVENT_LENGTH_RATE = 1
 _EVENT_ANGULAR_MOMENTUM = 2
 _EVENT_REL_X = 3
 _EVENT_REL_Y = 4
+# What ended a stance step: a liftoff, or else the outcome code of a terminal event.
+_LIFTOFF_FOUND = 100
 
 
 @njit(cache=True)
@@ -437,6 +439,11 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
                 outcome = codes.SURVIVED
                 phase_limit_hit = False
                 break
+        elif 0 <= max_hops <= hops:
+            # descending from liftoff: the top of this flight is now
+            outcome = codes.SURVIVED
+            phase_limit_hit = False
+            break
         tau_td = touchdown_time(y, ydot, td_height, gravity)
         if t + tau_td > t_max:
             n_samples, next_sample = _sample_flight(
@@ -595,7 +602,7 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
                 if not ok:
                     failure = codes.ROOT_NOT_CONVERGED
                     break
-                best, event, ex_, ey_, evx_, evy_ = tau_e, codes.LIFTOFF, mx, my, mvx, mvy
+                best, event, ex_, ey_, evx_, evy_ = tau_e, _LIFTOFF_FOUND, mx, my, mvx, mvy
             if rel_x < 0.0 and nx < 0.0 and momentum < 0.0 and new_momentum >= 0.0:
                 # behind the foot the angular momentum only grows (dh/dt = -g X > 0)
                 ok, tau_e, mx, my, mvx, mvy = _locate(
@@ -625,7 +632,8 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
                     failure = codes.ROOT_NOT_CONVERGED
                     break
                 if tau_e < best:
-                    best, event, ex_, ey_, evx_, evy_ = tau_e, codes.COLLAPSED, mx, my, mvx, mvy
+                    # on the ground exactly, so the reported angle is 0 or π, not −π
+                    best, event, ex_, ey_, evx_, evy_ = tau_e, codes.COLLAPSED, mx, 0.0, mvx, mvy
                     detail = codes.DETAIL_NONE
             segment = best if event >= 0 else trial
 
@@ -675,7 +683,7 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
         if failure != codes.NO_FAILURE:
             outcome = codes.ERROR
             break
-        if event == codes.LIFTOFF:
+        if event == _LIFTOFF_FOUND:
             hops += 1
             events, n_events = _push_event(
                 events, n_events, record_events, codes.LIFTOFF, t, x, y, xdot, ydot,

@@ -1,0 +1,347 @@
+"""The ``pogo`` command: parse, call the library, print. Nothing else lives here."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pogo.model import SEED_EXAMPLE, ParameterError, Pogo, State
+from pogo.simulate import DEFAULT_DT, DEFAULT_OUTPUT_STEP, DEFAULT_RTOL
+
+SEED_TEXT = ",".join(f"{v:g}" for v in SEED_EXAMPLE)
+
+app = typer.Typer(
+    name="pogo",
+    help=(
+        "Simulate Pogo, a hopping spring-loaded inverted pendulum (SLIP) robot, exactly: "
+        "closed-form flight, stance integrated to tolerance, every touchdown, liftoff, "
+        "fall and trip located precisely. SI units throughout; angles in radians, "
+        "measured at the foot from the +x ground axis (θ > π/2: foot ahead of the mass)."
+    ),
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+class Integrator(str, Enum):
+    rkn1210 = "rkn1210"
+    rkn86 = "rkn86"
+    euler = "euler"
+    rk4 = "rk4"
+
+
+def _version(value: bool) -> None:
+    if value:
+        from pogo import __version__
+
+        typer.echo(f"pogo {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option(
+        "--version", callback=_version, is_eager=True, help="Print the version and exit.",
+    )] = False,
+) -> None:
+    """Pogo: exact, compiled SLIP hopping simulation."""
+
+
+ROBOT = "Robot (default: the seed's example run)"
+START = "Start state"
+RUN = "Run"
+OUTPUT = "Output"
+
+Stiffness = Annotated[float | None, typer.Option(
+    "--stiffness", "-k", help="Spring constant k, N/m (> 0). [default: 200]",
+    rich_help_panel=ROBOT, show_default=False)]
+LegLength = Annotated[float | None, typer.Option(
+    "--leg-length", "-l", help="Leg (spring rest) length l0, m (> 0). [default: 0.5]",
+    rich_help_panel=ROBOT, show_default=False)]
+Mass = Annotated[float | None, typer.Option(
+    "--mass", "-m", help="Tip mass m, kg (> 0). [default: 0.3]", rich_help_panel=ROBOT,
+    show_default=False)]
+Gravity = Annotated[float, typer.Option(
+    "--gravity", help="Gravitational acceleration g, m/s² (> 0).", rich_help_panel=ROBOT)]
+X = Annotated[float | None, typer.Option(
+    "--x", help="Horizontal position of the mass, m. [default: 0]", rich_help_panel=START,
+    show_default=False)]
+Xdot = Annotated[float | None, typer.Option(
+    "--xdot", help="Horizontal velocity, m/s. [default: 0.2]", rich_help_panel=START,
+    show_default=False)]
+Y = Annotated[float | None, typer.Option(
+    "--y", help="Height of the mass, m; the foot must start at or above the ground, "
+    "y ≥ l0·sin θ. [default: 0.5]", rich_help_panel=START, show_default=False)]
+Ydot = Annotated[float | None, typer.Option(
+    "--ydot", help="Vertical velocity, m/s. [default: -0.3]", rich_help_panel=START,
+    show_default=False)]
+Theta = Annotated[float | None, typer.Option(
+    "--theta", help="Incident leg angle θ_I, rad, 0 < θ < π; held in every flight. "
+    "[default: 2]", rich_help_panel=START, show_default=False)]
+Thetadot = Annotated[float | None, typer.Option(
+    "--thetadot", help="Leg angular velocity, rad/s (the seed's ninth value; the flywheel "
+    "holds the leg in flight, so it does not change a run). [default: 0]",
+    rich_help_panel=START, show_default=False)]
+SeedState = Annotated[str | None, typer.Option(
+    "--state", metavar="K,L,M,X,XDOT,Y,YDOT,THETA,THETADOT",
+    help="All nine values of the seed's state tuple at once, SI units; the single options "
+    f"above override its entries. [default: {SEED_TEXT}]", rich_help_panel=START,
+    show_default=False)]
+TMax = Annotated[float, typer.Option("--t-max", help="Time limit, s (> 0).",
+                                     rich_help_panel=RUN)]
+MaxHops = Annotated[int | None, typer.Option(
+    "--max-hops", help="Stop at the apex after this many hops (≥ 0). [default: no limit]",
+    rich_help_panel=RUN, show_default=False)]
+IntegratorOpt = Annotated[Integrator, typer.Option(
+    "--integrator", help="Stance integrator: rkn1210 / rkn86 (adaptive, exact events), or "
+    "the seed's fixed-step euler, or rk4 (both step every phase with --dt).",
+    rich_help_panel=RUN, case_sensitive=False)]
+Dt = Annotated[float, typer.Option("--dt", help="Time step of euler/rk4, s (> 0).",
+                                   rich_help_panel=RUN)]
+Rtol = Annotated[float, typer.Option(
+    "--rtol", help="Local error bound per stance step of rkn1210/rkn86, relative to l0 and "
+    "the touchdown speed (1e-15 to 1e-3).", rich_help_panel=RUN)]
+OutputStep = Annotated[float, typer.Option(
+    "--output-step", help="Trajectory sampling step for --csv/--plot/--path/animate, s.",
+    rich_help_panel=OUTPUT)]
+
+
+def _parse_state(text: str) -> list[float]:
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) != 9:
+        raise ParameterError(
+            "--state", text, f"nine comma-separated numbers K,L,M,X,XDOT,Y,YDOT,THETA,THETADOT "
+            f"(got {len(parts)})")
+    values = []
+    for name, part in zip(("K", "L", "M", "X", "XDOT", "Y", "YDOT", "THETA", "THETADOT"),
+                          parts, strict=True):
+        try:
+            values.append(float(part))
+        except ValueError:
+            raise ParameterError("--state", text, f"numbers only ({name} = {part!r})") from None
+    return values
+
+
+def _build(stiffness, leg_length, mass, gravity, x, xdot, y, ydot, theta, thetadot,
+           state_text) -> tuple[Pogo, State]:
+    values = _parse_state(state_text) if state_text is not None else list(SEED_EXAMPLE)
+    given = (stiffness, leg_length, mass, x, xdot, y, ydot, theta, thetadot)
+    values = [v if g is None else g for v, g in zip(values, given, strict=True)]
+    k, length, m, x0, xdot0, y0, ydot0, theta0, thetadot0 = values
+    robot = Pogo(stiffness=k, leg_length=length, mass=m, gravity=gravity)
+    start = State(x=x0, xdot=xdot0, y=y0, ydot=ydot0, theta=theta0, thetadot=thetadot0)
+    robot.check_start(start)
+    return robot, start
+
+
+def _run(robot, start, t_max, max_hops, integrator, dt, rtol, output_step):
+    from pogo.simulate import simulate
+
+    began = time.perf_counter()
+    result = simulate(robot, start, t_max=t_max, max_hops=max_hops,
+                      integrator=integrator.value, rtol=rtol, dt=dt, output_step=output_step)
+    return result, time.perf_counter() - began
+
+
+def _check_writable(path: Path | None, option: str) -> None:
+    if path is None:
+        return
+    parent = path.expanduser().resolve().parent
+    if not parent.is_dir():
+        raise ParameterError(option, str(path), "a file in an existing folder",
+                             f"no folder {parent}")
+
+
+def _print_summary(result, wall: float) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    style = {"survived": "bold green"}.get(result.outcome.value, "bold red")
+    console.print(f"[{style}]{result.outcome.value}[/]  {result.message}", highlight=False)
+    table = Table(show_header=False, box=None, pad_edge=False)
+    table.add_column(style="cyan", no_wrap=True)
+    table.add_column()
+    table.add_row("time", f"{result.time:.10g} s")
+    table.add_row("hops", str(result.hops))
+    table.add_row("distance", f"{result.distance:.10g} m")
+    table.add_row("energy error", f"{result.energy_error:.3e} (max relative |E − E0|/E0)")
+    apexes = result.apex_heights
+    if len(apexes):
+        shown = ", ".join(f"{h:.6g}" for h in apexes[:8])
+        more = f" … ({len(apexes)} apexes, min {apexes.min():.6g}, max {apexes.max():.6g})" \
+            if len(apexes) > 8 else ""
+        table.add_row("apex heights", f"{shown}{more} m")
+    else:
+        table.add_row("apex heights", "none reached")
+    if result.steps is not None:
+        table.add_row("steps", f"{result.steps} of dt = {result.dt:g} s (timesteps alive)")
+    else:
+        table.add_row("stance steps", f"{result.stance_steps} accepted, "
+                      f"{result.rejected_steps} rejected (rtol = {result.rtol:g})")
+    table.add_row("integrator", result.integrator)
+    table.add_row("wall time", f"{wall * 1e3:.3g} ms")
+    console.print(table)
+
+
+@app.command()
+def simulate(
+    stiffness: Stiffness = None,
+    leg_length: LegLength = None,
+    mass: Mass = None,
+    gravity: Gravity = 9.81,
+    x: X = None,
+    xdot: Xdot = None,
+    y: Y = None,
+    ydot: Ydot = None,
+    theta: Theta = None,
+    thetadot: Thetadot = None,
+    state: SeedState = None,
+    t_max: TMax = 10.0,
+    max_hops: MaxHops = None,
+    integrator: IntegratorOpt = Integrator.rkn1210,
+    dt: Dt = DEFAULT_DT,
+    rtol: Rtol = DEFAULT_RTOL,
+    output_step: OutputStep = DEFAULT_OUTPUT_STEP,
+    as_json: Annotated[bool, typer.Option(
+        "--json", help="Print one JSON object (outcome, time, hops, distance, "
+        "energy_error, events, params, state, ...) and nothing else.",
+        rich_help_panel=OUTPUT)] = False,
+    csv: Annotated[Path | None, typer.Option(
+        "--csv", metavar="FILE", help="Write the sampled trajectory as CSV (SI units).",
+        rich_help_panel=OUTPUT)] = None,
+    plot: Annotated[Path | None, typer.Option(
+        "--plot", metavar="FILE", help="Write the state over time (the seed's figure 2), "
+        "stance shaded; .png, .pdf or .svg.", rich_help_panel=OUTPUT)] = None,
+    path: Annotated[Path | None, typer.Option(
+        "--path", metavar="FILE", help="Write the path of the mass with the leg at "
+        "touchdowns and liftoffs (the seed's figure 3).", rich_help_panel=OUTPUT)] = None,
+) -> None:
+    """Simulate one run and report how it ended and why.
+
+    With no options it runs the seed's example (k, l, m, x, ẋ, y, ẏ, θ, θ̇) =
+    (200, 0.5, 0.3, 0, 0.2, 0.5, -0.3, 2, 0). Try a running gait:
+    pogo simulate --xdot 3.5 --ydot 0 --theta 1.9 --t-max 3 --plot hop.png --path path.png
+    """
+    robot, start = _build(stiffness, leg_length, mass, gravity, x, xdot, y, ydot, theta,
+                          thetadot, state)
+    for option, target in (("--csv", csv), ("--plot", plot), ("--path", path)):
+        _check_writable(target, option)
+    wants_samples = csv is not None or plot is not None or path is not None
+    result, wall = _run(robot, start, t_max, max_hops, integrator, dt, rtol,
+                        output_step if wants_samples else None)
+    if csv is not None:
+        result.trajectory.to_csv(csv)
+    if plot is not None or path is not None:
+        from pogo.plot import plot_path, plot_state
+
+        if plot is not None:
+            plot_state(result, plot)
+        if path is not None:
+            plot_path(result, path)
+    if as_json:
+        sys.stdout.write(result.to_json() + "\n")
+        return
+    _print_summary(result, wall)
+    for label, target in (("trajectory", csv), ("state plot", plot), ("path plot", path)):
+        if target is not None:
+            typer.echo(f"wrote {label}: {target}")
+
+
+@app.command()
+def animate(
+    out: Annotated[Path, typer.Option(
+        "--out", "-o", metavar="FILE", help="Animation file: .gif, or .mp4 where ffmpeg "
+        "exists.", rich_help_panel=OUTPUT)] = Path("pogo.gif"),
+    stiffness: Stiffness = None,
+    leg_length: LegLength = None,
+    mass: Mass = None,
+    gravity: Gravity = 9.81,
+    x: X = None,
+    xdot: Xdot = None,
+    y: Y = None,
+    ydot: Ydot = None,
+    theta: Theta = None,
+    thetadot: Thetadot = None,
+    state: SeedState = None,
+    t_max: TMax = 10.0,
+    max_hops: MaxHops = None,
+    integrator: IntegratorOpt = Integrator.rkn1210,
+    dt: Dt = DEFAULT_DT,
+    rtol: Rtol = DEFAULT_RTOL,
+    output_step: OutputStep = DEFAULT_OUTPUT_STEP,
+    fps: Annotated[int, typer.Option("--fps", help="Frames per second (> 0).",
+                                     rich_help_panel=OUTPUT)] = 30,
+    speed: Annotated[float, typer.Option(
+        "--speed", help="Simulated seconds per second of animation (0.25: slow motion).",
+        rich_help_panel=OUTPUT)] = 0.5,
+) -> None:
+    """Write an animation of the stick robot hopping, from the options of simulate."""
+    from pogo.animate import animate as write_animation
+    from pogo.animate import ffmpeg_available
+
+    if out.suffix.lower() not in (".gif", ".mp4"):
+        raise ParameterError("--out", str(out), "a file name ending in .gif or .mp4")
+    if out.suffix.lower() == ".mp4" and not ffmpeg_available():
+        raise ParameterError("--out", str(out), "a .gif file (MP4 needs ffmpeg, not found)")
+    if fps <= 0:
+        raise ParameterError("--fps", fps, "an integer > 0")
+    if not speed > 0:
+        raise ParameterError("--speed", speed, "a number > 0")
+    _check_writable(out, "--out")
+    robot, start = _build(stiffness, leg_length, mass, gravity, x, xdot, y, ydot, theta,
+                          thetadot, state)
+    result, _wall = _run(robot, start, t_max, max_hops, integrator, dt, rtol, output_step)
+    write_animation(result, out, fps=fps, speed=speed)
+    typer.echo(f"{result.outcome.value}: {result.message}")
+    typer.echo(f"wrote animation: {out}")
+
+
+def _click_class(name: str) -> type[Exception]:
+    """A click exception class, wherever this typer version keeps click."""
+    return next(c for c in typer.BadParameter.__mro__ if c.__name__ == name)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``pogo`` console script.
+
+    Usage errors and invalid values print one line on stderr and exit with
+    status 2, without a traceback.
+    """
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    command = typer.main.get_command(app)
+    usage_error = _click_class("UsageError")
+    try:
+        code = command.main(args=argv, prog_name="pogo", standalone_mode=False)
+    except usage_error as error:
+        if type(error).__name__ == "NoArgsIsHelpError" and error.ctx is not None:
+            print(error.ctx.get_help())
+            return 0
+        where = f" (see '{error.ctx.command_path} --help')" if error.ctx is not None else ""
+        message = " ".join(error.format_message().split())
+        print(f"pogo: error: {message}{where}", file=sys.stderr)
+        return 2
+    except ParameterError as error:
+        print(f"pogo: error: {error}", file=sys.stderr)
+        return 2
+    except (typer.Abort, KeyboardInterrupt):
+        print("pogo: interrupted", file=sys.stderr)
+        return 130
+    except OSError as error:
+        print(f"pogo: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "),
+              file=sys.stderr)
+        return 1
+    return code if isinstance(code, int) else 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

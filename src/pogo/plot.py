@@ -1,0 +1,148 @@
+"""Figures of a run: the seed's figure 2 (state over time) and figure 3 (path).
+
+Figures are built with :class:`matplotlib.figure.Figure` directly, so they
+need no GUI backend and display in notebooks as they are.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from pogo.result import Result
+
+__all__ = ["plot_state", "plot_path", "stance_intervals"]
+
+STANCE_COLOR = "#f2d7a6"
+LEG_TOUCHDOWN_COLOR = "#1f77b4"
+LEG_LIFTOFF_COLOR = "#d62728"
+
+
+def _require_trajectory(result: Result):
+    if result.trajectory is None or len(result.trajectory) == 0:
+        raise ValueError("result has no trajectory: simulate with an output_step to plot it")
+    return result.trajectory
+
+
+def stance_intervals(result: Result) -> list[tuple[float, float]]:
+    """The (start, end) times of each stance phase, s, from the run's events."""
+    intervals = []
+    start = None
+    for event in result.events:
+        if event.kind == "touchdown":
+            start = event.t
+        elif event.kind == "liftoff" and start is not None:
+            intervals.append((start, event.t))
+            start = None
+    if start is not None:
+        intervals.append((start, result.time))
+    return intervals
+
+
+def _title(result: Result) -> str:
+    robot, state = result.robot, result.initial_state
+    return (
+        f"k = {robot.stiffness:g} N/m, l0 = {robot.leg_length:g} m, m = {robot.mass:g} kg; "
+        f"start ẋ = {state.xdot:g} m/s, y = {state.y:g} m, ẏ = {state.ydot:g} m/s, "
+        f"θ_I = {state.theta:g} rad\n{result.outcome.value} at t = {result.time:.4g} s "
+        f"after {result.hops} hops ({result.integrator})"
+    )
+
+
+def plot_state(result: Result, path: str | Path | None = None, dpi: int = 120) -> Figure:
+    """The run's state over time (the seed's figure 2), stance phases shaded.
+
+    Panels: leg length, leg angle, position, velocity, and the relative energy
+    change, which is the integrator's error alone.
+
+    Parameters
+    ----------
+    result : Result
+        A run with a trajectory.
+    path : str or Path, optional
+        Where to save the figure (format from the suffix: .png, .pdf, .svg).
+    dpi : int, optional
+        Resolution of a saved raster image.
+    """
+    traj = _require_trajectory(result)
+    t = traj.t
+    fig = Figure(figsize=(9, 10), layout="constrained")
+    axes = fig.subplots(5, 1, sharex=True)
+    energy = traj.energy
+    e0 = energy[0] if energy[0] != 0 else 1.0
+    panels = [
+        ([("leg_length", traj.leg_length)], "leg length l (m)"),
+        ([("theta", traj.theta)], "leg angle θ (rad)"),
+        ([("x", traj.x), ("y", traj.y)], "position (m)"),
+        ([("ẋ", traj.xdot), ("ẏ", traj.ydot)], "velocity (m/s)"),
+        ([("(E − E0)/E0", (energy - energy[0]) / e0)], "relative energy change"),
+    ]
+    intervals = stance_intervals(result)
+    for ax, (series, label) in zip(axes, panels, strict=True):
+        for start, end in intervals:
+            ax.axvspan(start, end, color=STANCE_COLOR, lw=0)
+        for name, values in series:
+            ax.plot(t, values, lw=1.2, label=name)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        if len(series) > 1:
+            ax.legend(loc="upper right", fontsize=8)
+    axes[1].axhline(math.pi / 2, color="0.5", lw=0.8, ls="--")
+    axes[-1].set_xlabel("time t (s)")
+    axes[-1].ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
+    axes[0].set_title(_title(result), fontsize=9)
+    if intervals:
+        from matplotlib.patches import Patch
+
+        axes[0].legend(handles=[Patch(color=STANCE_COLOR, label="stance")],
+                       loc="upper right", fontsize=8)
+    if path is not None:
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def plot_path(result: Result, path: str | Path | None = None, dpi: int = 120) -> Figure:
+    """The path of the mass (the seed's figure 3), legs drawn at touchdowns and liftoffs.
+
+    Parameters
+    ----------
+    result : Result
+        A run with a trajectory.
+    path : str or Path, optional
+        Where to save the figure.
+    dpi : int, optional
+        Resolution of a saved raster image.
+    """
+    traj = _require_trajectory(result)
+    fig = Figure(figsize=(10, 4), layout="constrained")
+    ax = fig.subplots()
+    stance = traj.stance > 0
+    ax.plot(traj.x, traj.y, color="0.2", lw=1.2, label="mass")
+    ax.plot(np.where(stance, traj.x, np.nan), np.where(stance, traj.y, np.nan),
+            color="#ff7f0e", lw=2.0, label="mass in stance")
+    drawn = set()
+    for event in result.events:
+        if event.kind not in ("touchdown", "liftoff"):
+            continue
+        foot_x = event.x - event.leg_length * math.cos(event.theta)
+        foot_y = event.y - event.leg_length * math.sin(event.theta)
+        color = LEG_TOUCHDOWN_COLOR if event.kind == "touchdown" else LEG_LIFTOFF_COLOR
+        label = f"leg at {event.kind}" if event.kind not in drawn else None
+        drawn.add(event.kind)
+        ax.plot([foot_x, event.x], [foot_y, event.y], color=color, lw=1.0, label=label)
+    end = result.terminal_event
+    ax.plot([end.x], [end.y], marker="x", color="k", ms=8, ls="none",
+            label=f"end: {result.outcome.value}")
+    ax.axhline(0.0, color="saddlebrown", lw=2)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(_title(result), fontsize=9)
+    if path is not None:
+        fig.savefig(path, dpi=dpi)
+    return fig
