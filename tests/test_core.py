@@ -12,7 +12,6 @@ import pogo.core
 from pogo.core import codes, point_is_valid
 from pogo.result import EventKind, Outcome
 
-
 ALLOWED_CORE_IMPORTS = {"math", "json", "importlib", "numpy", "numba", "pogo.core"}
 
 

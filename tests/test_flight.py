@@ -1,5 +1,6 @@
 """Flight is closed form: touchdown and apex times equal the ballistic solution."""
 
+import itertools
 import math
 from decimal import Decimal, getcontext
 
@@ -49,7 +50,7 @@ def test_every_flight_of_a_long_run_is_ballistic(running_robot, running_state):
     events = result.events
     td_height = running_robot.touchdown_height(running_state.theta)
     checked = 0
-    for liftoff, nxt in zip(events, events[1:], strict=False):
+    for liftoff, nxt in itertools.pairwise(events):
         if liftoff.kind != "liftoff":
             continue
         assert nxt.kind == "apex"

@@ -3,9 +3,9 @@
 import math
 
 import pytest
-from reference import reference_run
 
 import pogo
+from reference import reference_run
 
 CASES = {
     "survived running": ((200, 0.5, 0.3, 9.81, 0, 3.5, 0.5, 0, 1.9), 5.0, None),

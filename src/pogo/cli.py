@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 import time
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -32,7 +31,7 @@ app = typer.Typer(
 )
 
 
-class Integrator(str, Enum):
+class Integrator(StrEnum):
     rkn1210 = "rkn1210"
     rkn86 = "rkn86"
     euler = "euler"

@@ -8,16 +8,16 @@ at the foot from the +x ground axis, counter-clockwise, to the leg; 0 < θ < π;
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 __all__ = [
-    "ParameterError",
+    "SEED_EXAMPLE",
     "InvalidStateError",
+    "ParameterError",
     "Pogo",
     "State",
     "from_seed_tuple",
-    "SEED_EXAMPLE",
 ]
 
 DEFAULT_GRAVITY = 9.81
@@ -136,7 +136,8 @@ class Pogo:
 
     def energy(self, state: State) -> float:
         """Mechanical energy of a flight state, ½m(ẋ² + ẏ²) + m g y, J."""
-        return 0.5 * self.mass * (state.xdot**2 + state.ydot**2) + self.mass * self.gravity * state.y
+        kinetic = 0.5 * self.mass * (state.xdot**2 + state.ydot**2)
+        return kinetic + self.mass * self.gravity * state.y
 
     def check_start(self, state: State) -> None:
         """Raise :class:`InvalidStateError` unless ``state`` is a valid start for this robot.
@@ -241,7 +242,9 @@ class State:
         return math.hypot(self.xdot, self.ydot)
 
 
-def from_seed_tuple(values: Iterable[float], gravity: float = DEFAULT_GRAVITY) -> tuple[Pogo, State]:
+def from_seed_tuple(
+    values: Iterable[float], gravity: float = DEFAULT_GRAVITY
+) -> tuple[Pogo, State]:
     """Build the robot and start state from the seed's 9-tuple.
 
     Parameters

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from pogo.result import Result
 
-__all__ = ["plot_state", "plot_path", "stance_intervals"]
+__all__ = ["plot_path", "plot_state", "stance_intervals"]
 
 STANCE_COLOR = "#f2d7a6"
 LEG_TOUCHDOWN_COLOR = "#1f77b4"

@@ -17,7 +17,7 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas
     import xarray
 
-__all__ = ["Outcome", "EventKind", "Event", "Trajectory", "Result", "BatchResult"]
+__all__ = ["BatchResult", "Event", "EventKind", "Outcome", "Result", "Trajectory"]
 
 
 class Outcome(enum.StrEnum):

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import Callable
 
 import numpy as np
 
@@ -21,7 +21,7 @@ from pogo.result import (
     Trajectory,
 )
 
-__all__ = ["simulate", "simulate_batch", "INTEGRATORS", "DEFAULT_RTOL", "DEFAULT_DT"]
+__all__ = ["DEFAULT_DT", "DEFAULT_RTOL", "INTEGRATORS", "simulate", "simulate_batch"]
 
 INTEGRATORS = (*ADAPTIVE_METHODS, *FIXED_STEP_METHODS)
 DEFAULT_INTEGRATOR = "rkn1210"
@@ -170,7 +170,7 @@ def simulate(
         trajectory = Trajectory(samples[:n_samples].copy(), robot)
     final = dict(zip(
         ("x", "y", "xdot", "ydot", "leg_length", "theta", "leg_rate", "thetadot"),
-        (float(v) for v in summary[9:17]),
+        (float(v) for v in summary[9:17]), strict=True,
     ))
     result_fields = dict(
         outcome=outcome, time=float(summary[3]), hops=int(summary[4]),

@@ -461,9 +461,6 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
         x = x + xdot * tau_td
         y = td_height
         t = t + tau_td
-        events, n_events = _push_event(
-            events, n_events, record_events, codes.TOUCHDOWN, t, x, y, xdot, ydot,
-            leg_length, theta_i, 0.0, 0.0)
         err = abs(mechanical_energy(mass, stiffness, leg_length, gravity, y, xdot, ydot,
                                     leg_length) - energy0) / abs(energy0)
         max_energy_error = max(max_energy_error, err)
@@ -480,6 +477,10 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
         end_theta = theta_i
         end_length_rate = length_rate0
         end_thetadot = momentum / (leg_length * leg_length)
+        # the first-contact conversion: the rates about the new foot
+        events, n_events = _push_event(
+            events, n_events, record_events, codes.TOUCHDOWN, t, x, y, xdot, ydot,
+            leg_length, theta_i, length_rate0, end_thetadot)
         in_stance = True
         phase_limit_hit = False
         if rel_x < 0.0 and momentum >= 0.0:
@@ -761,10 +762,10 @@ def run_fixed_step(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, t
     sin_i = math.sin(theta_i)
     cos_i = math.cos(theta_i)
     td_height = leg_length * sin_i
-    n_total = int(math.floor(t_max / dt * (1.0 + 1e-12)))
+    n_total = int(math.floor(t_max / dt * (1.0 + 1e-12)))  # noqa: RUF046 (numba typing)
     stride = 0
     if sample_dt > 0.0:
-        stride = max(1, int(round(sample_dt / dt)))
+        stride = max(1, int(round(sample_dt / dt)))  # noqa: RUF046
     events = np.empty((64 if record_events else 0, codes.N_EVENT_COLUMNS))
     n_events = 0
     n_samples = 0

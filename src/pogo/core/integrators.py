@@ -10,7 +10,6 @@ from pogo.core.codes import METHOD_RKN86
 from pogo.core.dynamics import polar_rhs, stance_acceleration
 from pogo.core.tableaus import TABLEAUS
 
-
 _RKN86 = TABLEAUS["rkn86"]
 _A86, _B86, _BP86 = _RKN86["a"], _RKN86["b"], _RKN86["bp"]
 _BT86, _BPT86, _C86 = _RKN86["bt"], _RKN86["bpt"], _RKN86["c"]
