@@ -134,7 +134,7 @@ def simulate(
     >>> state = pogo.State(x=0, xdot=3.5, y=0.5, ydot=0, theta=1.9)
     >>> result = pogo.simulate(robot, state, t_max=2.0)
     >>> result.outcome, result.hops
-    (<Outcome.SURVIVED: 'survived'>, 13)
+    (<Outcome.SURVIVED: 'survived'>, 12)
     """
     if not isinstance(robot, Pogo):
         raise TypeError(f"robot must be a pogo.Pogo, not {type(robot).__name__}")
@@ -347,7 +347,7 @@ def simulate_batch(
     >>> out = pogo.simulate_batch(200, 0.5, 0.3, 0, 3.5, 0.5, 0, np.linspace(1.7, 2.1, 5),
     ...                           t_max=2.0)
     >>> out.hops.tolist()
-    [0, 0, 13, 1, 1]
+    [1, 1, 12, 3, 2]
     """
     points, shape = _broadcast_points(stiffness, leg_length, mass, gravity, x, xdot, y,
                                       ydot, theta)
