@@ -7,8 +7,6 @@ from pathlib import Path
 
 import pytest
 
-import pogo
-
 README = Path(__file__).parents[1] / "README.md"
 
 

@@ -139,7 +139,12 @@ def plot_path(result: Result, path: str | Path | None = None, dpi: int = 120) ->
     ax.axhline(0.0, color="saddlebrown", lw=2)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_aspect("equal", adjustable="datalim")
+    x_span = float(np.ptp(np.concatenate([traj.x, traj.foot_x])))
+    y_top = max(float(np.max(traj.y)), result.robot.leg_length)
+    if x_span <= 12.0 * y_top:
+        # true proportions while the run is short enough to show them
+        ax.set_aspect("equal", adjustable="box")
+    ax.set_ylim(-0.05 * y_top, 1.15 * y_top)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(_title(result), fontsize=9)

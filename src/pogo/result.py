@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import functools
 import json
 import math
 from dataclasses import dataclass, field
@@ -245,7 +246,8 @@ class Result:
     energy_error : float
         Max over the run of |E(t) − E(0)| / |E(0)|: the integrator's error alone.
     events : tuple of Event
-        Every touchdown, liftoff and apex, then the terminal event.
+        Every touchdown, liftoff and apex, then the terminal event (built on
+        first use from ``event_table``, one row per event in ``EVENT_COLUMNS``).
     trajectory : Trajectory or None
         The sampled run, unless sampling was turned off.
     robot : Pogo
@@ -267,7 +269,7 @@ class Result:
     hops: int
     distance: float
     energy_error: float
-    events: tuple[Event, ...]
+    event_table: np.ndarray
     trajectory: Trajectory | None
     robot: Pogo
     initial_state: State
@@ -281,10 +283,16 @@ class Result:
     rejected_steps: int = 0
     final_state: dict[str, float] = field(default_factory=dict)
 
+    @functools.cached_property
+    def events(self) -> tuple[Event, ...]:
+        """Every touchdown, liftoff and apex, then the terminal event."""
+        return tuple(Event.from_row(row) for row in self.event_table)
+
     @property
     def apex_heights(self) -> np.ndarray:
         """Heights of the mass at each apex, m."""
-        return np.array([e.y for e in self.events if e.kind == EventKind.APEX])
+        table = self.event_table
+        return table[table[:, 0] == codes.APEX, codes.EVENT_COLUMNS.index("y")].copy()
 
     def events_of(self, kind: str) -> tuple[Event, ...]:
         """The events of one kind (``"touchdown"``, ``"liftoff"``, ``"apex"``)."""

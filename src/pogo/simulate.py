@@ -164,7 +164,6 @@ def simulate(
             *args, rtol, METHOD_IDS[integrator], sample_dt, samples, True)
 
     outcome = Outcome.from_code(int(summary[0]))
-    events = tuple(Event.from_row(row) for row in event_rows)
     trajectory = None
     if output_step is not None:
         trajectory = Trajectory(samples[:n_samples].copy(), robot)
@@ -174,7 +173,7 @@ def simulate(
     ))
     result_fields = dict(
         outcome=outcome, time=float(summary[3]), hops=int(summary[4]),
-        distance=float(summary[5]), energy_error=float(summary[6]), events=events,
+        distance=float(summary[5]), energy_error=float(summary[6]), event_table=event_rows,
         trajectory=trajectory, robot=robot, initial_state=state, integrator=integrator,
         t_max=t_max, max_hops=max_hops, final_state=final,
     )
@@ -183,21 +182,22 @@ def simulate(
     else:
         result_fields.update(rtol=rtol, stance_steps=int(summary[7]),
                              rejected_steps=int(summary[8]))
-    message = explain(outcome, int(summary[1]), int(summary[2]), events, robot, state,
+    message = explain(outcome, int(summary[1]), int(summary[2]), event_rows, robot, state,
                       t_max, max_hops)
     return Result(message=message, **result_fields)
 
 
-def explain(outcome: Outcome, detail: int, failure: int, events, robot: Pogo, state: State,
-            t_max: float, max_hops: int | None) -> str:
+def explain(outcome: Outcome, detail: int, failure: int, event_table: np.ndarray, robot: Pogo,
+            state: State, t_max: float, max_hops: int | None) -> str:
     """A sentence on why a run ended, with the numbers that decided it."""
-    end: Event = events[-1]
+    end = Event.from_row(event_table[-1])
     theta_i = state.theta
     td_height = robot.leg_length * math.sin(theta_i)
-    hop = sum(1 for e in events if e.kind == "touchdown")
+    kinds = event_table[:, 0]
+    hop = int(np.count_nonzero(kinds == codes.TOUCHDOWN))
     at = f"t = {end.t:.6g} s"
     if outcome == Outcome.SURVIVED:
-        hops = sum(1 for e in events if e.kind == "liftoff")
+        hops = int(np.count_nonzero(kinds == codes.LIFTOFF))
         if max_hops is not None and hops >= max_hops and end.t < t_max:
             return f"Survived: reached the apex after the hop limit of {max_hops} hops at {at}."
         return f"Survived: reached the time limit t_max = {t_max:g} s after {hops} hops."
