@@ -23,6 +23,7 @@ from pogo.model import (
 )
 from pogo.result import BatchResult, Event, EventKind, Outcome, Result, Trajectory
 from pogo.simulate import INTEGRATORS, simulate, simulate_batch
+from pogo.sweep import SweepInterrupted, SweepStoreError, sweep
 
 try:
     __version__ = version("pogo")
@@ -41,9 +42,12 @@ __all__ = [
     "Pogo",
     "Result",
     "State",
+    "SweepInterrupted",
+    "SweepStoreError",
     "Trajectory",
     "__version__",
     "from_seed_tuple",
     "simulate",
     "simulate_batch",
+    "sweep",
 ]

@@ -305,6 +305,204 @@ def animate(
     typer.echo(f"wrote animation: {out}")
 
 
+def _parse_vary(items: list[str]) -> dict:
+    from pogo.sweep import VARIABLES, parse_values
+
+    vary = {}
+    for item in items:
+        name, sep, values = item.partition("=")
+        name = name.strip().replace("-", "_")
+        if not sep or name not in VARIABLES:
+            raise ParameterError("--vary", item, "NAME=START:STOP:NUM or NAME=V1,V2,... with "
+                                 "NAME one of " + ", ".join(VARIABLES))
+        if name in vary:
+            raise ParameterError("--vary", item, f"each quantity once ({name} is repeated)")
+        vary[name] = parse_values(values)
+    return vary
+
+
+def _sweep_progress():
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    return Progress(
+        TextColumn("sweep"), BarColumn(), MofNCompleteColumn(),
+        TextColumn("{task.fields[rate]:>9} points/s"), TimeElapsedColumn(),
+        TextColumn("left"), TimeRemainingColumn(), console=Console(stderr=True),
+        transient=False,
+    )
+
+
+def run_sweep_with_progress(robot, start, vary, **kwargs):
+    """Run :func:`pogo.sweep` with a progress bar (points per second, time left) on stderr."""
+    from pogo.sweep import sweep as run
+
+    started = time.perf_counter()
+    with _sweep_progress() as bar:
+        task = bar.add_task("sweep", total=None, rate="-")
+
+        def update(done: int, total: int) -> None:
+            elapsed = time.perf_counter() - started
+            bar.update(task, completed=done, total=total,
+                       rate=f"{done / elapsed:,.0f}" if elapsed > 0 else "-")
+
+        return run(robot, start, vary, progress=update, **kwargs)
+
+
+def print_sweep_summary(dataset) -> None:
+    """Outcome counts and the best points for distance and survival time."""
+    import numpy as np
+    from rich.console import Console
+    from rich.table import Table
+
+    from pogo.result import Outcome
+
+    console = Console()
+    outcome = dataset["outcome"].values
+    total = outcome.size
+    table = Table(title=f"{total} runs", show_lines=False)
+    table.add_column("outcome")
+    table.add_column("runs", justify="right")
+    table.add_column("share", justify="right")
+    for item in sorted(Outcome, key=lambda o: o.code):
+        count = int(np.count_nonzero(outcome == item.code))
+        if count:
+            table.add_row(item.value, str(count), f"{100 * count / total:.1f} %")
+    console.print(table)
+    valid = outcome != Outcome.INVALID.code
+    if not valid.any():
+        console.print("no valid start in this sweep")
+        return
+    dims = list(dataset["outcome"].dims)
+    for var, label in (("distance", "furthest"), ("time", "longest survival")):
+        values = np.where(valid, dataset[var].values, -np.inf)
+        index = np.unravel_index(int(np.argmax(values)), values.shape)
+        ties = int(np.count_nonzero(values == values[index]))
+        where = ", ".join(f"{d} = {dataset[d].values[i]:.6g} {dataset[d].attrs.get('units', '')}"
+                          for d, i in zip(dims, index, strict=True))
+        unit = dataset[var].attrs.get("units", "")
+        extra = f" (and {ties - 1} more points with the same value)" if ties > 1 else ""
+        console.print(f"{label}: {var} = {values[index]:.6g} {unit} at {where}, "
+                      f"{Outcome.from_code(int(outcome[index])).value}{extra}")
+
+
+@app.command()
+def sweep(
+    vary: Annotated[list[str], typer.Option(
+        "--vary", metavar="NAME=START:STOP:NUM|NAME=V1,V2,...",
+        help="A quantity to vary (stiffness, leg_length, mass, gravity, x, xdot, y, ydot, "
+        "theta; SI units) over NUM points from START to STOP, both included, or over a "
+        "list. Repeat for more dimensions.", rich_help_panel="Sweep")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", metavar="FILE", help="Write the dataset: FILE.zarr (written chunk by "
+        "chunk, resumable: run the same command again) or FILE.nc (netCDF).",
+        rich_help_panel="Sweep")] = None,
+    stiffness: Stiffness = None,
+    leg_length: LegLength = None,
+    mass: Mass = None,
+    gravity: Gravity = 9.81,
+    x: X = None,
+    xdot: Xdot = None,
+    y: Y = None,
+    ydot: Ydot = None,
+    theta: Theta = None,
+    thetadot: Thetadot = None,
+    state: SeedState = None,
+    t_max: TMax = 10.0,
+    max_hops: MaxHops = None,
+    integrator: IntegratorOpt = Integrator.rkn1210,
+    dt: Dt = DEFAULT_DT,
+    rtol: Rtol = DEFAULT_RTOL,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", help="Local threads, or workers of --dask. [default: all cores]",
+        rich_help_panel="Sweep", show_default=False)] = None,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", metavar="ADDRESS", help="Run the chunks as tasks on this Dask "
+        "scheduler (e.g. tcp://10.0.0.5:8786).", rich_help_panel="Sweep")] = None,
+    use_dask: Annotated[bool, typer.Option(
+        "--dask", help="Start a local Dask cluster for the sweep.",
+        rich_help_panel="Sweep")] = False,
+    chunk_points: Annotated[int | None, typer.Option(
+        "--chunk-points", help="Points per chunk, the unit of work and of resumption. "
+        "[default: 4096]", rich_help_panel="Sweep", show_default=False)] = None,
+) -> None:
+    """Run a parameter study: a grid of runs, saved as a labelled dataset.
+
+    Every option of simulate sets the fixed values (default: the seed's example).
+    Example, the seed's figures 4-5 at a running speed:
+    pogo sweep --vary leg_length=0.2:0.6:50 --vary stiffness=50:1000:50 --xdot 3.5 --ydot 0
+    --theta 1.9 --t-max 10 --out study.zarr
+    """
+    robot, start = _build(stiffness, leg_length, mass, gravity, x, xdot, y, ydot, theta,
+                          thetadot, state)
+    grid = _parse_vary(vary)
+    if out is not None and out.suffix.lower() not in (".zarr", ".nc"):
+        raise ParameterError("--out", str(out), "a file name ending in .zarr or .nc")
+    _check_writable(out, "--out")
+    try:
+        dataset = run_sweep_with_progress(
+            robot, start, grid, t_max=t_max, max_hops=max_hops, integrator=integrator.value,
+            rtol=rtol, dt=dt, store=out, workers=workers, scheduler=scheduler, dask=use_dask,
+            chunk_points=chunk_points)
+    except KeyboardInterrupt as stop:
+        from pogo.sweep import SweepInterrupted
+
+        if isinstance(stop, SweepInterrupted):
+            print(f"pogo: interrupted: {stop.done} of {stop.total} chunks are saved in "
+                  f"{stop.store}; run the same command again to resume", file=sys.stderr)
+        else:
+            print("pogo: interrupted: nothing saved (give --out FILE.zarr to keep finished "
+                  "chunks)", file=sys.stderr)
+        raise typer.Exit(130) from None
+    print_sweep_summary(dataset)
+    if out is not None:
+        typer.echo(f"wrote sweep: {out}")
+
+
+@app.command()
+def plot(
+    file: Annotated[Path, typer.Argument(help="A sweep written by pogo sweep (.nc or .zarr).")],
+    var: Annotated[str, typer.Option(
+        "--var", help="What to show: distance, time, hops, energy_error, steps or outcome.")]
+    = "distance",
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", metavar="FILE", help="Image to write (.png, .pdf, .svg). "
+        "[default: FILE with the variable and .png]", show_default=False)] = None,
+) -> None:
+    """Plot a sweep: a heatmap over two varied quantities or a line over one, outcomes shown."""
+    from pogo.plot import plot_sweep
+
+    if not file.exists():
+        raise ParameterError("FILE", str(file), "an existing .nc or .zarr sweep")
+    dataset = _open_sweep(file)
+    target = out or file.with_name(f"{file.stem}_{var}.png")
+    _check_writable(target, "--out")
+    try:
+        plot_sweep(dataset, var, target)
+    except ValueError as error:
+        raise ParameterError("--var", var, str(error)) from None
+    typer.echo(f"wrote plot: {target}")
+
+
+def _open_sweep(file: Path):
+    import xarray as xr
+
+    try:
+        if file.suffix.lower() == ".zarr":
+            return xr.open_zarr(file).load()
+        return xr.load_dataset(file, engine="h5netcdf")
+    except Exception as error:
+        raise ParameterError("FILE", str(file), "a sweep file pogo can read",
+                             f"{type(error).__name__}: {error}") from None
+
+
 def _click_class(name: str) -> type[Exception]:
     """A click exception class, wherever this typer version keeps click."""
     return next(c for c in typer.BadParameter.__mro__ if c.__name__ == name)

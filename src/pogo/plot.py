@@ -151,3 +151,93 @@ def plot_path(result: Result, path: str | Path | None = None, dpi: int = 120) ->
     if path is not None:
         fig.savefig(path, dpi=dpi)
     return fig
+
+
+OUTCOME_COLORS = {
+    "survived": "#2ca02c", "fell_back": "#d62728", "tripped": "#ff7f0e",
+    "collapsed": "#9467bd", "invalid": "#c7c7c7", "error": "#000000",
+}
+
+
+def _axis_label(dataset, name: str) -> str:
+    attrs = dataset[name].attrs
+    label = attrs.get("long_name", name)
+    units = attrs.get("units")
+    return f"{label} ({units})" if units and units != "1" else label
+
+
+def plot_sweep(dataset, var: str = "distance", path: str | Path | None = None,
+               dpi: int = 120, title: str | None = None) -> Figure:
+    """A sweep as a heatmap (two varied quantities) or a line (one), outcomes shown.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        A result of :func:`pogo.sweep` (or a file of one, opened with xarray).
+    var : str
+        The variable to show: ``distance``, ``time``, ``hops``, ``energy_error``,
+        ``steps`` or ``outcome``.
+    path : str or Path, optional
+        Where to save the figure.
+    title : str, optional
+        Figure title (default: from the dataset's attributes).
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    if var not in dataset.data_vars:
+        raise ValueError(f"{var!r} is not in this sweep: choose one of "
+                         f"{', '.join(map(str, dataset.data_vars))}")
+    dims = list(dataset[var].dims)
+    if len(dims) not in (1, 2):
+        raise ValueError(f"plot needs one or two varied quantities, this sweep has {len(dims)}: "
+                         "select a slice first (dataset.sel(...))")
+    meanings = dataset["outcome"].attrs.get("flag_meanings", "").split()
+    codes_ = list(np.asarray(dataset["outcome"].attrs.get("flag_values", range(len(meanings)))))
+    colors = [OUTCOME_COLORS.get(m, "#000000") for m in meanings]
+    outcome = dataset["outcome"].values
+    present = sorted({int(v) for v in np.unique(outcome)})
+    legend = [Patch(color=colors[codes_.index(c)], label=meanings[codes_.index(c)])
+              for c in present if c in codes_]
+    heading = title or (
+        f"{var} over {' × '.join(dims)} ({dataset.attrs.get('integrator', '')}, "
+        f"t_max = {dataset.attrs.get('t_max', '?')} s)")
+
+    if len(dims) == 1:
+        fig = Figure(figsize=(8, 4.5), layout="constrained")
+        ax = fig.subplots()
+        x = dataset[dims[0]].values
+        y = dataset[var].values
+        ax.plot(x, y, color="0.4", lw=1)
+        for code in present:
+            mask = outcome == code
+            ax.plot(x[mask], y[mask], "o", ms=4, ls="none",
+                    color=colors[codes_.index(code)] if code in codes_ else "k")
+        ax.set_xlabel(_axis_label(dataset, dims[0]))
+        ax.set_ylabel(_axis_label(dataset, var))
+        ax.grid(alpha=0.3)
+        ax.legend(handles=legend, title="outcome", fontsize=8)
+        ax.set_title(heading, fontsize=9)
+    else:
+        fig = Figure(figsize=(12, 4.8), layout="constrained")
+        ax_value, ax_outcome = fig.subplots(1, 2)
+        ydim, xdim = dims
+        xs, ys = dataset[xdim].values, dataset[ydim].values
+        values = np.where(outcome == codes_[meanings.index("invalid")], np.nan,
+                          dataset[var].values.astype(float)) if "invalid" in meanings \
+            else dataset[var].values.astype(float)
+        mesh = ax_value.pcolormesh(xs, ys, values, shading="nearest", cmap="viridis")
+        fig.colorbar(mesh, ax=ax_value, label=_axis_label(dataset, var))
+        ax_value.set_title(heading + "\n(grey: start not valid)", fontsize=9)
+        ax_value.set_facecolor("#e0e0e0")
+        cmap = ListedColormap(colors)
+        norm = BoundaryNorm(np.arange(len(colors) + 1) - 0.5, len(colors))
+        ax_outcome.pcolormesh(xs, ys, outcome, shading="nearest", cmap=cmap, norm=norm)
+        ax_outcome.legend(handles=legend, title="outcome", fontsize=8, loc="upper right")
+        ax_outcome.set_title("outcome of each run", fontsize=9)
+        for ax in (ax_value, ax_outcome):
+            ax.set_xlabel(_axis_label(dataset, xdim))
+            ax.set_ylabel(_axis_label(dataset, ydim))
+    if path is not None:
+        fig.savefig(path, dpi=dpi)
+    return fig
