@@ -84,6 +84,8 @@ def test_files(tmp_path):
     (["--max-hops", "-2"], "max_hops"),
     (["--bogus"], "--bogus"),
     (["--plot", "/no/such/folder/x.png"], "--plot"),
+    (["--plot", "x.bmp"], "--plot"),
+    (["--path", "x.docx"], "--path"),
 ])
 def test_bad_input_is_one_line_and_exit_status_2(args, needle):
     out = pogo_cli("simulate", *args)
@@ -93,3 +95,9 @@ def test_bad_input_is_one_line_and_exit_status_2(args, needle):
     assert len(lines) == 1, out.stderr
     assert needle in lines[0]
     assert "Traceback" not in out.stderr
+
+
+def test_bare_command_shows_help_once():
+    out = pogo_cli()
+    assert out.returncode == 0
+    assert (out.stdout + out.stderr).count("Usage:") == 1

@@ -61,44 +61,44 @@ RUN = "Run"
 OUTPUT = "Output"
 
 Stiffness = Annotated[float | None, typer.Option(
-    "--stiffness", "-k", help="Spring constant k, N/m (> 0). [default: 200]",
+    "--stiffness", "-k", help="Spring constant k, N/m (> 0). Default: 200.",
     rich_help_panel=ROBOT, show_default=False)]
 LegLength = Annotated[float | None, typer.Option(
-    "--leg-length", "-l", help="Leg (spring rest) length l0, m (> 0). [default: 0.5]",
+    "--leg-length", "-l", help="Leg (spring rest) length l0, m (> 0). Default: 0.5.",
     rich_help_panel=ROBOT, show_default=False)]
 Mass = Annotated[float | None, typer.Option(
-    "--mass", "-m", help="Tip mass m, kg (> 0). [default: 0.3]", rich_help_panel=ROBOT,
+    "--mass", "-m", help="Tip mass m, kg (> 0). Default: 0.3.", rich_help_panel=ROBOT,
     show_default=False)]
 Gravity = Annotated[float, typer.Option(
     "--gravity", help="Gravitational acceleration g, m/s² (> 0).", rich_help_panel=ROBOT)]
 X = Annotated[float | None, typer.Option(
-    "--x", help="Horizontal position of the mass, m. [default: 0]", rich_help_panel=START,
+    "--x", help="Horizontal position of the mass, m. Default: 0.", rich_help_panel=START,
     show_default=False)]
 Xdot = Annotated[float | None, typer.Option(
-    "--xdot", help="Horizontal velocity, m/s. [default: 0.2]", rich_help_panel=START,
+    "--xdot", help="Horizontal velocity, m/s. Default: 0.2.", rich_help_panel=START,
     show_default=False)]
 Y = Annotated[float | None, typer.Option(
     "--y", help="Height of the mass, m; the foot must start at or above the ground, "
-    "y ≥ l0·sin θ. [default: 0.5]", rich_help_panel=START, show_default=False)]
+    "y ≥ l0·sin θ. Default: 0.5.", rich_help_panel=START, show_default=False)]
 Ydot = Annotated[float | None, typer.Option(
-    "--ydot", help="Vertical velocity, m/s. [default: -0.3]", rich_help_panel=START,
+    "--ydot", help="Vertical velocity, m/s. Default: -0.3.", rich_help_panel=START,
     show_default=False)]
 Theta = Annotated[float | None, typer.Option(
     "--theta", help="Incident leg angle θ_I, rad, 0 < θ < π; held in every flight. "
     "[default: 2]", rich_help_panel=START, show_default=False)]
 Thetadot = Annotated[float | None, typer.Option(
     "--thetadot", help="Leg angular velocity, rad/s (the seed's ninth value; the flywheel "
-    "holds the leg in flight, so it does not change a run). [default: 0]",
+    "holds the leg in flight, so it does not change a run). Default: 0.",
     rich_help_panel=START, show_default=False)]
 SeedState = Annotated[str | None, typer.Option(
     "--state", metavar="K,L,M,X,XDOT,Y,YDOT,THETA,THETADOT",
     help="All nine values of the seed's state tuple at once, SI units; the single options "
-    f"above override its entries. [default: {SEED_TEXT}]", rich_help_panel=START,
+    f"above override its entries. Default: {SEED_TEXT}.", rich_help_panel=START,
     show_default=False)]
 TMax = Annotated[float, typer.Option("--t-max", help="Time limit, s (> 0).",
                                      rich_help_panel=RUN)]
 MaxHops = Annotated[int | None, typer.Option(
-    "--max-hops", help="Stop at the apex after this many hops (≥ 0). [default: no limit]",
+    "--max-hops", help="Stop at the apex after this many hops (≥ 0). Default: no limit.",
     rich_help_panel=RUN, show_default=False)]
 IntegratorOpt = Annotated[Integrator, typer.Option(
     "--integrator", help="Stance integrator: rkn1210 / rkn86 (adaptive, exact events), or "
@@ -151,9 +151,16 @@ def _run(robot, start, t_max, max_hops, integrator, dt, rtol, output_step):
     return result, time.perf_counter() - began
 
 
-def _check_writable(path: Path | None, option: str) -> None:
+def _check_writable(path: Path | None, option: str, image: bool = False) -> None:
     if path is None:
         return
+    if image:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        formats = FigureCanvasBase.get_supported_filetypes()
+        if path.suffix.lower().lstrip(".") not in formats:
+            raise ParameterError(option, str(path), "an image file name ending in "
+                                 + ", ".join(f".{f}" for f in sorted(formats)))
     parent = path.expanduser().resolve().parent
     if not parent.is_dir():
         raise ParameterError(option, str(path), "a file in an existing folder",
@@ -188,7 +195,7 @@ def _print_summary(result, wall: float) -> None:
         table.add_row("stance steps", f"{result.stance_steps} accepted, "
                       f"{result.rejected_steps} rejected (rtol = {result.rtol:g})")
     table.add_row("integrator", result.integrator)
-    table.add_row("wall time", f"{wall * 1e3:.3g} ms")
+    table.add_row("wall time", f"{wall:.3g} s" if wall >= 1 else f"{wall * 1e3:.3g} ms")
     console.print(table)
 
 
@@ -233,8 +240,9 @@ def simulate(
     """
     robot, start = _build(stiffness, leg_length, mass, gravity, x, xdot, y, ydot, theta,
                           thetadot, state)
-    for option, target in (("--csv", csv), ("--plot", plot), ("--path", path)):
-        _check_writable(target, option)
+    _check_writable(csv, "--csv")
+    _check_writable(plot, "--plot", image=True)
+    _check_writable(path, "--path", image=True)
     wants_samples = csv is not None or plot is not None or path is not None
     result, wall = _run(robot, start, t_max, max_hops, integrator, dt, rtol,
                         output_step if wants_samples else None)
@@ -421,7 +429,7 @@ def sweep(
     dt: Dt = DEFAULT_DT,
     rtol: Rtol = DEFAULT_RTOL,
     workers: Annotated[int | None, typer.Option(
-        "--workers", help="Local threads, or workers of --dask. [default: all cores]",
+        "--workers", help="Local threads, or workers of --dask. Default: all cores.",
         rich_help_panel="Sweep", show_default=False)] = None,
     scheduler: Annotated[str | None, typer.Option(
         "--scheduler", metavar="ADDRESS", help="Run the chunks as tasks on this Dask "
@@ -483,7 +491,7 @@ def plot(
         raise ParameterError("FILE", str(file), "an existing .nc or .zarr sweep")
     dataset = _open_sweep(file)
     target = out or file.with_name(f"{file.stem}_{var}.png")
-    _check_writable(target, "--out")
+    _check_writable(target, "--out", image=True)
     try:
         plot_sweep(dataset, var, target)
     except ValueError as error:
@@ -520,8 +528,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         code = command.main(args=argv, prog_name="pogo", standalone_mode=False)
     except usage_error as error:
-        if type(error).__name__ == "NoArgsIsHelpError" and error.ctx is not None:
-            print(error.ctx.get_help())
+        if type(error).__name__ == "NoArgsIsHelpError":
+            # click has printed the help already
             return 0
         where = f" (see '{error.ctx.command_path} --help')" if error.ctx is not None else ""
         message = " ".join(error.format_message().split())

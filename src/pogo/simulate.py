@@ -41,9 +41,9 @@ def _check_settings(t_max, max_hops, integrator, rtol, dt, output_step):
         raise ParameterError("t_max", t_max, "a finite number of seconds > 0")
     if max_hops is not None:
         if isinstance(max_hops, bool) or not isinstance(max_hops, (int, np.integer)):
-            raise ParameterError("max_hops", max_hops, "None or an integer >= 0")
+            raise ParameterError("max_hops", max_hops, "an integer >= 0 (or no hop limit)")
         if max_hops < 0:
-            raise ParameterError("max_hops", max_hops, "None or an integer >= 0")
+            raise ParameterError("max_hops", max_hops, "an integer >= 0 (or no hop limit)")
         max_hops = int(max_hops)
     if integrator not in INTEGRATORS:
         raise ParameterError("integrator", integrator, "one of " + ", ".join(INTEGRATORS))

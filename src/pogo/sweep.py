@@ -363,7 +363,8 @@ class _ZarrStore:
     def open(self):
         import xarray as xr
 
-        return xr.open_zarr(str(self.path), consolidated=True)
+        dataset = xr.open_zarr(str(self.path), consolidated=True)
+        return dataset[list(self.spec.outputs)]
 
 
 def _encode_mask(mask: np.ndarray) -> str:
