@@ -511,6 +511,46 @@ def _open_sweep(file: Path):
                              f"{type(error).__name__}: {error}") from None
 
 
+@app.command()
+def reproduce(
+    out: Annotated[Path, typer.Option(
+        "--out", "-o", metavar="DIR", help="Folder for the figures, their data (.nc) and "
+        "report.md / report.html.")] = Path("pogo-study"),
+    resolution: Annotated[int, typer.Option(
+        "--resolution", help="Points per axis of the leg length × spring constant maps; "
+        "the angle and speed scans use four times as many (>= 2).")] = 100,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", help="Threads to use. Default: all cores.", show_default=False)] = None,
+) -> None:
+    """Reproduce the seed study in one command: its figures 2-7, the same at a running
+    speed, Euler next to the exact simulator, and a report of each claim against the physics.
+    """
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from pogo.reproduce import reproduce as run
+
+    if resolution < 2:
+        raise ParameterError("--resolution", resolution, "an integer >= 2")
+    if out.exists() and not out.is_dir():
+        raise ParameterError("--out", str(out), "a folder (this is a file)")
+    _check_writable(out / "report.md" if out.exists() else out, "--out")
+    with Progress(TextColumn("{task.description:<44}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=Console(stderr=True)) as bar:
+        def stage(name: str):
+            task = bar.add_task(name, total=None)
+
+            def update(done: int, total: int) -> None:
+                bar.update(task, completed=done, total=total)
+            bar.update(task, total=1, completed=1)
+            return update
+
+        report = run(out, resolution=resolution, workers=workers, stage=stage)
+    typer.echo(f"running speed used for the repeated study: {report.running_speed:g} m/s")
+    typer.echo(f"wrote {len(report.files)} files in {report.seconds:.0f} s; "
+               f"open {out / 'report.html'}")
+
+
 def _click_class(name: str) -> type[Exception]:
     """A click exception class, wherever this typer version keeps click."""
     return next(c for c in typer.BadParameter.__mro__ if c.__name__ == name)
