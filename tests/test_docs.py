@@ -27,7 +27,7 @@ def test_readme_gives_exactly_two_setup_commands():
     assert [c.strip().startswith("pip install") for c in commands] == [True, True]
 
 
-@pytest.mark.parametrize("name", ["pogo", "pogo.model", "pogo.simulate", "pogo.sweep"])
+@pytest.mark.parametrize("name", ["pogo", "pogo.model", "pogo.simulate", "pogo.sweep", "pogo.gait"])
 def test_docstring_examples(name):
     module = importlib.import_module(name)
     failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
@@ -551,6 +552,132 @@ def reproduce(
                f"open {out / 'report.html'}")
 
 
+@app.command()
+def gait(
+    stiffness: Stiffness = None,
+    leg_length: LegLength = None,
+    mass: Mass = None,
+    gravity: Gravity = 9.81,
+    theta: Annotated[float | None, typer.Option(
+        "--theta", help="Touchdown (incident) angle θ, rad, 0 < θ < π. Default: 2.",
+        show_default=False)] = None,
+    attack_angle: Annotated[float | None, typer.Option(
+        "--attack-angle", help="The literature's angle of attack α0 = π − θ, degrees "
+        "(instead of --theta).")] = None,
+    energy: Annotated[float | None, typer.Option(
+        "--energy", help="Total energy E, J (instead of --speed and --apex-height).")] = None,
+    speed: Annotated[float, typer.Option(
+        "--speed", help="Forward speed at the apex, m/s (with --apex-height sets E).")] = 5.3,
+    apex_height: Annotated[float, typer.Option(
+        "--apex-height", help="Apex height, m (with --speed sets E).")] = 0.5,
+    as_json: Annotated[bool, typer.Option(
+        "--json", help="Print one JSON object {fixed_points: [...], ...} and nothing else.")]
+    = False,
+    plot: Annotated[Path | None, typer.Option(
+        "--plot", metavar="FILE", help="Write the return map with the diagonal and a cobweb "
+        "of hops (.png, .pdf, .svg).")] = None,
+    start_height: Annotated[float | None, typer.Option(
+        "--start-height", help="Apex height where the cobweb starts, m. Default: between "
+        "the fixed points.", show_default=False)] = None,
+    use_map: Annotated[bool, typer.Option(
+        "--map", help="Compute a stability map over the --vary quantities instead.")] = False,
+    vary: Annotated[list[str] | None, typer.Option(
+        "--vary", metavar="NAME=START:STOP:NUM", help="With --map: theta, stiffness, "
+        "leg_length or mass (SI units); one or two.")] = None,
+    out: Annotated[Path | None, typer.Option(
+        "--out", "-o", metavar="FILE", help="With --map: the dataset (.nc), and a heatmap "
+        "beside it (.png).")] = None,
+    n_scan: Annotated[int, typer.Option(
+        "--n-scan", help="Apex heights scanned for fixed points (>= 2).")] = 200,
+) -> None:
+    """Periodic gaits: the apex return map's fixed points, their stability, and maps.
+
+    The robot defaults to the seed's (k = 200 N/m, l0 = 0.5 m, m = 0.3 kg); the
+    energy to an apex at 0.5 m moving at 5.3 m/s, where the seed's robot runs.
+    """
+    import math
+
+    from pogo.gait import energy_from, fixed_points, stability_map
+
+    if theta is not None and attack_angle is not None:
+        raise ParameterError("--attack-angle", attack_angle, "not given together with --theta")
+    if attack_angle is not None:
+        theta = math.pi - math.radians(attack_angle)
+    theta = 2.0 if theta is None else theta
+    k = SEED_EXAMPLE[0] if stiffness is None else stiffness
+    length = SEED_EXAMPLE[1] if leg_length is None else leg_length
+    m = SEED_EXAMPLE[2] if mass is None else mass
+    robot = Pogo(stiffness=k, leg_length=length, mass=m, gravity=gravity)
+    if energy is None:
+        energy = energy_from(robot, apex_height, speed)
+    if n_scan < 2:
+        raise ParameterError("--n-scan", n_scan, "an integer >= 2")
+    if use_map:
+        if not vary:
+            raise ParameterError("--vary", vary, "one or two NAME=START:STOP:NUM with --map")
+        grid = _parse_vary(vary)
+        if out is not None and out.suffix.lower() != ".nc":
+            raise ParameterError("--out", str(out), "a file name ending in .nc")
+        _check_writable(out, "--out")
+        dataset = stability_map(robot, energy, grid, theta=theta if "theta" not in grid else None,
+                                n_scan=min(n_scan, 64))
+        counts = dataset["n_fixed_points"].values
+        stable = dataset["stable_height"].notnull().values
+        typer.echo(f"{counts.size} points: {int(stable.sum())} with a stable gait, "
+                   f"{int((counts > 0).sum())} with any; "
+                   f"{dataset.attrs['map_evaluations']} apex-map evaluations in "
+                   f"{dataset.attrs['compute_seconds']:.2f} s")
+        if out is not None:
+            from pogo.plot import plot_sweep
+
+            dataset.to_netcdf(out, engine="h5netcdf")
+            image = out.with_suffix(".png")
+            plot_sweep(dataset, "stable_multiplier", image,
+                       title="multiplier dP/dy of the stable gait (grey: no stable gait)")
+            typer.echo(f"wrote stability map: {out} and {image}")
+        return
+    _check_writable(plot, "--plot", image=True)
+    gaits = fixed_points(robot, theta, energy, n_scan=n_scan)
+    if plot is not None:
+        from pogo.plot import plot_return_map
+
+        plot_return_map(robot, theta, energy, plot, start_height=start_height)
+    if as_json:
+        payload = {
+            "fixed_points": [g.to_dict() for g in gaits],
+            "theta": theta, "attack_angle_deg": math.degrees(math.pi - theta),
+            "energy": energy, "relative_energy": energy / (m * gravity * length),
+            "params": {"stiffness": k, "leg_length": length, "mass": m, "gravity": gravity,
+                       "dimensionless_stiffness": robot.dimensionless_stiffness},
+            "admissible_heights": [length * math.sin(theta), energy / (m * gravity)],
+        }
+        sys.stdout.write(json.dumps(payload) + "\n")
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    console.print(f"θ = {theta:.6g} rad (α0 = {math.degrees(math.pi - theta):.4g}°), E = "
+                  f"{energy:.6g} J (E/(m g l0) = {energy / (m * gravity * length):.4g}), "
+                  f"k·l0/(m g) = {robot.dimensionless_stiffness:.4g}; apex heights from "
+                  f"{length * math.sin(theta):.4g} to {energy / (m * gravity):.4g} m")
+    if not gaits:
+        console.print("no periodic gait: the apex map has no fixed point here")
+    else:
+        table = Table(title="periodic gaits (fixed points of the apex map)")
+        for column in ("apex height (m)", "apex speed (m/s)", "dP/dy", "stable",
+                       "stance time (s)", "liftoff angle (rad)", "peak leg force (N)"):
+            table.add_column(column, justify="right")
+        for g in gaits:
+            table.add_row(f"{g.apex_height:.8g}", f"{g.apex_speed:.6g}",
+                          f"{g.multiplier:.5g} ± {g.multiplier_error:.1g}",
+                          "yes" if g.stable else "no", f"{g.stance_time:.5g}",
+                          f"{g.liftoff_angle:.6g}", f"{g.peak_leg_force:.5g}")
+        console.print(table)
+    if plot is not None:
+        typer.echo(f"wrote return map: {plot}")
+
+
 def _click_class(name: str) -> type[Exception]:
     """A click exception class, wherever this typer version keeps click."""
     return next(c for c in typer.BadParameter.__mro__ if c.__name__ == name)
@@ -584,6 +711,12 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as error:
         print(f"pogo: error: {error.strerror or error}: {error.filename or ''}".rstrip(": "),
               file=sys.stderr)
+        return 1
+    except Exception as error:
+        if os.environ.get("POGO_DEBUG"):
+            raise
+        print(f"pogo: internal error: {type(error).__name__}: {error} (please report it; "
+              "POGO_DEBUG=1 shows the traceback)", file=sys.stderr)
         return 1
     return code if isinstance(code, int) else 0
 

@@ -192,6 +192,8 @@ def plot_sweep(dataset, var: str = "distance", path: str | Path | None = None,
     if len(dims) not in (1, 2):
         raise ValueError(f"plot needs one or two varied quantities, this sweep has {len(dims)}: "
                          "select a slice first (dataset.sel(...))")
+    if "outcome" not in dataset:
+        return _plot_plain(dataset, var, dims, path, dpi, title)
     meanings = dataset["outcome"].attrs.get("flag_meanings", "").split()
     codes_ = list(np.asarray(dataset["outcome"].attrs.get("flag_values", range(len(meanings)))))
     colors = [OUTCOME_COLORS.get(m, "#000000") for m in meanings]
@@ -238,6 +240,97 @@ def plot_sweep(dataset, var: str = "distance", path: str | Path | None = None,
         for ax in (ax_value, ax_outcome):
             ax.set_xlabel(_axis_label(dataset, xdim))
             ax.set_ylabel(_axis_label(dataset, ydim))
+    if path is not None:
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def _plot_plain(dataset, var, dims, path, dpi, title) -> Figure:
+    """A variable over one or two dimensions, for datasets without outcomes (gait maps)."""
+    fig = Figure(figsize=(8, 5.5), layout="constrained")
+    ax = fig.subplots()
+    heading = title or f"{var} over {' × '.join(dims)}"
+    if len(dims) == 1:
+        ax.plot(dataset[dims[0]].values, dataset[var].values, "o-", ms=3)
+        ax.set_xlabel(_axis_label(dataset, dims[0]))
+        ax.set_ylabel(_axis_label(dataset, var))
+        ax.grid(alpha=0.3)
+    else:
+        ydim, xdim = dims
+        mesh = ax.pcolormesh(dataset[xdim].values, dataset[ydim].values,
+                             dataset[var].values.astype(float), shading="nearest",
+                             cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label=_axis_label(dataset, var))
+        ax.set_xlabel(_axis_label(dataset, xdim))
+        ax.set_ylabel(_axis_label(dataset, ydim))
+        ax.set_facecolor("#e0e0e0")
+    ax.set_title(heading + ("\n(grey: none)" if len(dims) == 2 else ""), fontsize=9)
+    if path is not None:
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def plot_return_map(robot, theta: float, energy: float, path: str | Path | None = None,
+                    start_height: float | None = None, n_hops: int = 20, n: int = 400,
+                    dpi: int = 120) -> Figure:
+    """The apex return map with the diagonal, its fixed points, and a cobweb of hops.
+
+    Parameters
+    ----------
+    robot : Pogo
+    theta : float
+        Touchdown angle, rad.
+    energy : float
+        Total energy, J.
+    start_height : float, optional
+        Apex height (m) where the cobweb starts; default: between the fixed points.
+    n_hops : int
+        Hops drawn in the cobweb.
+    """
+    from pogo.gait import apex_map, fixed_points
+
+    lo = robot.leg_length * math.sin(theta)
+    hi = energy / (robot.mass * robot.gravity)
+    heights = np.linspace(lo, hi, n + 2)[1:-1]
+    sampled = apex_map(robot, theta, energy, heights)
+    gaits = fixed_points(robot, theta, energy)
+    fig = Figure(figsize=(6.5, 6), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(heights, sampled.next_heights, color="#1f77b4", lw=1.5, label="apex map P(y)")
+    ax.plot([lo, hi], [lo, hi], color="0.5", ls="--", lw=1, label="P(y) = y")
+    for gait in gaits:
+        ax.plot(gait.apex_height, gait.apex_height, "o", ms=8,
+                color="#2ca02c" if gait.stable else "#d62728",
+                mfc="#2ca02c" if gait.stable else "none",
+                label=f"{'stable' if gait.stable else 'unstable'} gait y = "
+                      f"{gait.apex_height:.4g} m, dP/dy = {gait.multiplier:.3g}")
+    if start_height is None and gaits:
+        start_height = gaits[0].apex_height + 0.5 * (
+            (gaits[1].apex_height if len(gaits) > 1 else hi) - gaits[0].apex_height)
+    if start_height is not None:
+        y = float(start_height)
+        xs, ys = [y], [lo]
+        for _ in range(n_hops):
+            nxt = apex_map(robot, theta, energy, [y]).next_heights[0]
+            if not np.isfinite(nxt):
+                break
+            xs += [y, nxt]
+            ys += [nxt, nxt]
+            y = nxt
+        ax.plot(xs, ys, color="#ff7f0e", lw=0.9, label=f"hops from y = {start_height:.4g} m")
+    failed = ~np.isfinite(sampled.next_heights)
+    if failed.any():
+        ax.plot(heights[failed], np.full(failed.sum(), lo), "|", color="#d62728", ms=6,
+                label="hop fails")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel("apex height y_n (m)")
+    ax.set_ylabel("next apex height y_{n+1} (m)")
+    ax.set_title(f"k = {robot.stiffness:.4g} N/m, l0 = {robot.leg_length:g} m, "
+                 f"m = {robot.mass:g} kg, θ = {theta:.4g} rad (α0 = "
+                 f"{math.degrees(math.pi - theta):.3g}°), E = {energy:.4g} J", fontsize=8)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
     if path is not None:
         fig.savefig(path, dpi=dpi)
     return fig
