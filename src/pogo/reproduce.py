@@ -183,6 +183,8 @@ def reproduce(out_dir: str | Path, resolution: int = 100, workers: int | None = 
 
     sections = _write_sections(robot, seed_state, example, euler_example, needed, scan,
                                running_speed, band, running, maps, lines, comparison)
+    progress_for("gait analysis")
+    sections.append(_gait_section(robot, running_state, out, n2))
     report = Report(out, sections, running_speed, time.perf_counter() - started)
     _write_report(report, resolution)
     return report
@@ -386,6 +388,57 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
         ], ["euler_vs_exact.png", "euler_steps_running.png"], ["euler_running.nc"]),
     ]
     return sections
+
+
+def _gait_section(robot, running_state, out: Path, n: int) -> Section:
+    """The return map and the stability region of the seed's robot at the running energy."""
+    from pogo.gait import fixed_points, stability_map
+    from pogo.plot import plot_return_map, plot_sweep
+
+    theta = running_state.theta
+    energy = robot.energy(running_state)
+    gaits = fixed_points(robot, theta, energy)
+    plot_return_map(robot, theta, energy, out / "gait_return_map.png")
+    angles = np.linspace(1.75, 2.35, n)
+    stiffnesses = np.linspace(*STUDY["stiffness"], n)
+    region = stability_map(robot, energy, {"theta": angles, "stiffness": stiffnesses},
+                           n_scan=64)
+    region.to_netcdf(out / "gait_stability_map.nc", engine="h5netcdf")
+    plot_sweep(region, "stable_multiplier", out / "gait_stability_map.png",
+               title=f"multiplier of the stable gait at E = {energy:.4g} J "
+                     "(grey: no stable gait)")
+    has_stable = region["stable_height"].notnull()
+    at_k = has_stable.sel(stiffness=robot.stiffness, method="nearest").values
+    at_theta = has_stable.sel(theta=theta, method="nearest").values
+    stable = [g for g in gaits if g.stable]
+    text = [
+        f"At the energy of the running study (E = {energy:.4g} J, that of the start y = "
+        f"{running_state.y:g} m, ẋ = {running_state.xdot:g} m/s, ẏ = {running_state.ydot:g} "
+        "m/s), the apex return map of the seed's robot at θ = 2 rad has "
+        f"{len(gaits)} fixed point{'s' if len(gaits) != 1 else ''}: "
+        + "; ".join(f"apex height {g.apex_height:.4f} m, dP/dy = {g.multiplier:.3g} "
+                    f"({'stable' if g.stable else 'unstable'})" for g in gaits)
+        + "." if gaits else "At the running energy the map has no fixed point.",
+        (f"The stable gait is why the running study survives: Pogo returns to an apex height "
+         f"of {stable[0].apex_height:.4f} m by itself, with no control but the flywheel's fixed "
+         "angle (a self-stable SLIP)." if stable else
+         "With no stable gait, no run at this energy can last."),
+        f"Over incident angle × spring constant at this energy, {int(has_stable.sum())} of "
+        f"{has_stable.size} points have a stable gait. At k = {robot.stiffness:g} N/m they lie "
+        + (f"between θ = {angles[at_k].min():.3g} and {angles[at_k].max():.3g} rad"
+           if at_k.any() else "nowhere in the scanned angles")
+        + "; at θ = 2 rad between k = "
+        + (f"{stiffnesses[at_theta].min():.4g} and {stiffnesses[at_theta].max():.4g} N/m"
+           if at_theta.any() else "none of the scanned stiffnesses")
+        + ". "
+        + ("The seed's 'near 2 rad' is where this band of self-stable running lies for its "
+           "spring" if at_k.any() and angles[at_k].min() <= 2.0 <= angles[at_k].max()
+           else "The seed's 2 rad lies outside this band for its spring")
+        + "; along the band a different angle needs a different stiffness, so at a given "
+          "angle neither a softer nor a stiffer spring is better beyond the band's edges.",
+    ]
+    return Section("Gait analysis: where the seed's robot runs by itself", text,
+                   ["gait_return_map.png", "gait_stability_map.png"], ["gait_stability_map.nc"])
 
 
 def _write_report(report: Report, resolution: int) -> None:
