@@ -394,69 +394,42 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
         top = apex_height(y, ydot, gravity)
         starts_on_ground = at_start and y == td_height and ydot < 0.0
         at_start = False
-        if top <= td_height and not starts_on_ground:
-            # The foot cannot clear the ground anywhere in this flight.
-            t_end = min(t + tau_apex, t_max)
-            n_samples, next_sample = _sample_flight(
-                samples, n_samples, next_sample, sample_dt, t_end, t, x, y, xdot, ydot,
-                gravity, leg_length, theta_i)
-            if t + tau_apex > t_max:
-                x, y, xdot, ydot = exact_flight_step(x, y, xdot, ydot, t_max - t, gravity)
-                outcome = codes.SURVIVED
-            else:
-                outcome = codes.TRIPPED
-                if tau_apex == 0.0:
-                    detail = codes.DETAIL_LIFTOFF_DESCENDING
-                x = x + xdot * tau_apex
-                y = top
-                if tau_apex > 0.0:
-                    ydot = 0.0
-            t = t_end
-            phase_limit_hit = False
-            break
-        if ydot >= 0.0:
-            t_apex = t + tau_apex
-            if t_apex > t_max:
-                n_samples, next_sample = _sample_flight(
-                    samples, n_samples, next_sample, sample_dt, t_max, t, x, y, xdot, ydot,
-                    gravity, leg_length, theta_i)
-                x, y, xdot, ydot = exact_flight_step(x, y, xdot, ydot, t_max - t, gravity)
-                t = t_max
-                outcome = codes.SURVIVED
-                phase_limit_hit = False
-                break
+        trips = top <= td_height and not starts_on_ground
+        at_limit = 0 <= max_hops <= hops
+        # The flight ends at its top when the foot cannot clear the ground anywhere in
+        # it or the hop limit is reached, else at touchdown; either way at t_max first.
+        if trips or at_limit:
+            tau_end = tau_apex
+        else:
+            tau_end = touchdown_time(y, ydot, td_height, gravity)
+        if ydot >= 0.0 and not trips and t + tau_apex <= t_max:
             events, n_events = _push_event(
-                events, n_events, record_events, codes.APEX, t_apex, x + xdot * tau_apex,
-                top, xdot, 0.0, leg_length, theta_i, 0.0, 0.0)
-            if 0 <= max_hops <= hops:
-                n_samples, next_sample = _sample_flight(
-                    samples, n_samples, next_sample, sample_dt, t_apex, t, x, y, xdot, ydot,
-                    gravity, leg_length, theta_i)
-                x = x + xdot * tau_apex
-                y = top
-                ydot = 0.0
-                t = t_apex
-                outcome = codes.SURVIVED
-                phase_limit_hit = False
-                break
-        elif 0 <= max_hops <= hops:
-            # descending from liftoff: the top of this flight is now
-            outcome = codes.SURVIVED
-            phase_limit_hit = False
-            break
-        tau_td = touchdown_time(y, ydot, td_height, gravity)
-        if t + tau_td > t_max:
-            n_samples, next_sample = _sample_flight(
-                samples, n_samples, next_sample, sample_dt, t_max, t, x, y, xdot, ydot,
-                gravity, leg_length, theta_i)
+                events, n_events, record_events, codes.APEX, t + tau_apex,
+                x + xdot * tau_apex, top, xdot, 0.0, leg_length, theta_i, 0.0, 0.0)
+        t_end = min(t + tau_end, t_max)
+        n_samples, next_sample = _sample_flight(
+            samples, n_samples, next_sample, sample_dt, t_end, t, x, y, xdot, ydot,
+            gravity, leg_length, theta_i)
+        if t + tau_end > t_max:
             x, y, xdot, ydot = exact_flight_step(x, y, xdot, ydot, t_max - t, gravity)
             t = t_max
             outcome = codes.SURVIVED
             phase_limit_hit = False
             break
-        n_samples, next_sample = _sample_flight(
-            samples, n_samples, next_sample, sample_dt, t + tau_td, t, x, y, xdot, ydot,
-            gravity, leg_length, theta_i)
+        if trips or at_limit:
+            x = x + xdot * tau_apex
+            y = top
+            if tau_apex > 0.0:
+                ydot = 0.0
+            t = t_end
+            outcome = codes.SURVIVED
+            if trips:
+                outcome = codes.TRIPPED
+                if tau_apex == 0.0:
+                    detail = codes.DETAIL_LIFTOFF_DESCENDING
+            phase_limit_hit = False
+            break
+        tau_td = tau_end
         ydot = touchdown_speed(y, ydot, td_height, gravity)
         x = x + xdot * tau_td
         y = td_height
