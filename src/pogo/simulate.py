@@ -32,7 +32,7 @@ MAX_SAMPLES = 10_000_000
 RTOL_RANGE = (1e-15, 1e-3)
 
 
-def _check_settings(t_max, max_hops, integrator, rtol, dt, output_step):
+def check_settings(t_max, max_hops, integrator, rtol, dt, output_step):
     try:
         t_max = float(t_max)
     except (TypeError, ValueError):
@@ -140,7 +140,7 @@ def simulate(
         raise TypeError(f"robot must be a pogo.Pogo, not {type(robot).__name__}")
     if not isinstance(state, State):
         raise TypeError(f"state must be a pogo.State, not {type(state).__name__}")
-    t_max, max_hops, rtol, dt, output_step = _check_settings(
+    t_max, max_hops, rtol, dt, output_step = check_settings(
         t_max, max_hops, integrator, rtol, dt, output_step)
     robot.check_start(state)
 
@@ -163,27 +163,26 @@ def simulate(
         summary, event_rows, n_samples = run_adaptive(
             *args, rtol, METHOD_IDS[integrator], sample_dt, samples, True)
 
-    outcome = Outcome.from_code(int(summary[0]))
+    outcome = Outcome.from_code(int(summary[codes.S_OUTCOME]))
     trajectory = None
     if output_step is not None:
         trajectory = Trajectory(samples[:n_samples].copy(), robot)
-    final = dict(zip(
-        ("x", "y", "xdot", "ydot", "leg_length", "theta", "leg_rate", "thetadot"),
-        (float(v) for v in summary[9:17]), strict=True,
-    ))
+    final = dict(zip(codes.SUMMARY_COLUMNS[codes.S_FINAL:],
+                     (float(v) for v in summary[codes.S_FINAL:]), strict=True))
     result_fields = dict(
-        outcome=outcome, time=float(summary[3]), hops=int(summary[4]),
-        distance=float(summary[5]), energy_error=float(summary[6]), event_table=event_rows,
+        outcome=outcome, time=float(summary[codes.S_TIME]),
+        hops=int(summary[codes.S_HOPS]), distance=float(summary[codes.S_DISTANCE]),
+        energy_error=float(summary[codes.S_ENERGY_ERROR]), event_table=event_rows,
         trajectory=trajectory, robot=robot, initial_state=state, integrator=integrator,
         t_max=t_max, max_hops=max_hops, final_state=final,
     )
     if fixed:
-        result_fields.update(dt=dt, steps=int(summary[7]))
+        result_fields.update(dt=dt, steps=int(summary[codes.S_STEPS]))
     else:
-        result_fields.update(rtol=rtol, stance_steps=int(summary[7]),
-                             rejected_steps=int(summary[8]))
-    message = explain(outcome, int(summary[1]), int(summary[2]), event_rows, robot, state,
-                      t_max, max_hops)
+        result_fields.update(rtol=rtol, stance_steps=int(summary[codes.S_STEPS]),
+                             rejected_steps=int(summary[codes.S_REJECTED]))
+    message = explain(outcome, int(summary[codes.S_DETAIL]), int(summary[codes.S_FAILURE]),
+                      event_rows, robot, state, t_max, max_hops)
     return Result(message=message, **result_fields)
 
 
@@ -272,14 +271,14 @@ def run_points(points: np.ndarray, t_max: float, max_hops: int | None, integrato
                progress: Callable[[int], None] | None = None) -> np.ndarray:
     """Run rows ``(k, l0, m, g, x, ẋ, y, ẏ, θ)`` in compiled code on ``workers`` threads.
 
-    Returns the kernel summaries, shape (n, 17). Each row is computed exactly
+    Returns the kernel summaries, shape (n, ``codes.N_SUMMARY``). Each row is computed exactly
     as a single run computes it, so the result does not depend on ``workers``
     or ``chunk_size``. ``progress`` is called with the number of rows finished
     in each chunk.
     """
-    t_max, max_hops, rtol, dt, _ = _check_settings(t_max, max_hops, integrator, rtol, dt, None)
+    t_max, max_hops, rtol, dt, _ = check_settings(t_max, max_hops, integrator, rtol, dt, None)
     n = points.shape[0]
-    out = np.empty((n, 17))
+    out = np.empty((n, codes.N_SUMMARY))
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError("workers", workers, "an integer >= 1")
@@ -352,14 +351,22 @@ def simulate_batch(
     points, shape = _broadcast_points(stiffness, leg_length, mass, gravity, x, xdot, y,
                                       ydot, theta)
     out = run_points(points, t_max, max_hops, integrator, rtol, dt, workers, progress=progress)
-    valid = out[:, 0] != codes.INVALID
-    hops = np.where(valid, out[:, 4], 0).astype(np.int64)
-    steps = np.where(valid, out[:, 7], 0).astype(np.int64)
-    return BatchResult(
-        outcome=out[:, 0].astype(np.int8).reshape(shape),
-        time=out[:, 3].reshape(shape),
-        hops=hops.reshape(shape),
-        distance=out[:, 5].reshape(shape),
-        energy_error=out[:, 6].reshape(shape),
-        steps=steps.reshape(shape),
-    )
+    return BatchResult(**summary_outputs(out, shape, missing=0))
+
+
+def summary_outputs(summary: np.ndarray, shape: tuple[int, ...],
+                    missing: int = -1) -> dict[str, np.ndarray]:
+    """Per-point outputs from kernel summaries, reshaped; counts are ``missing`` where invalid."""
+    valid = summary[:, codes.S_OUTCOME] != codes.INVALID
+
+    def count(column: int) -> np.ndarray:
+        return np.where(valid, summary[:, column], missing).astype(np.int64).reshape(shape)
+
+    return {
+        "outcome": summary[:, codes.S_OUTCOME].astype(np.int8).reshape(shape),
+        "time": summary[:, codes.S_TIME].reshape(shape),
+        "hops": count(codes.S_HOPS),
+        "distance": summary[:, codes.S_DISTANCE].reshape(shape),
+        "energy_error": summary[:, codes.S_ENERGY_ERROR].reshape(shape),
+        "steps": count(codes.S_STEPS),
+    }

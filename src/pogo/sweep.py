@@ -24,16 +24,18 @@ from typing import Any
 
 import numpy as np
 
-from pogo.core import codes, run_batch
-from pogo.core.tableaus import FIXED_STEP_METHODS, METHOD_IDS
+from pogo.core import codes
+from pogo.core.tableaus import FIXED_STEP_METHODS
 from pogo.model import ParameterError, Pogo, State
 from pogo.result import Outcome
 from pogo.simulate import (
     DEFAULT_DT,
     DEFAULT_INTEGRATOR,
     DEFAULT_RTOL,
-    _check_settings,
+    check_settings,
     default_workers,
+    run_points,
+    summary_outputs,
 )
 
 __all__ = [
@@ -161,7 +163,7 @@ class SweepSpec:
             if np.unique(array).size != array.size:
                 raise ParameterError(name, values, "distinct values")
             axes.append((name, array))
-        t_max, max_hops, rtol, dt, _ = _check_settings(t_max, max_hops, integrator, rtol, dt,
+        t_max, max_hops, rtol, dt, _ = check_settings(t_max, max_hops, integrator, rtol, dt,
                                                        None)
         target = TARGET_CHUNK_POINTS if chunk_points is None else int(chunk_points)
         if target < 1:
@@ -246,29 +248,18 @@ class SweepSpec:
 
 def compute_block(points: np.ndarray, t_max: float, max_hops: int | None, integrator: str,
                   rtol: float, dt: float) -> np.ndarray:
-    """Run one block's points in compiled code; the kernel summaries, shape (n, 17).
+    """Run one block's points on one thread; the kernel summaries.
 
     A plain function of arrays and numbers, so it can run as a Dask task.
     """
-    out = np.empty((points.shape[0], 17))
-    hop_limit = -1 if max_hops is None else int(max_hops)
-    run_batch(points, float(t_max), hop_limit, METHOD_IDS[integrator], float(rtol), float(dt),
-              out)
-    return out
+    return run_points(points, t_max, max_hops, integrator, rtol, dt, workers=1,
+                      chunk_size=max(1, points.shape[0]))
 
 
 def _outputs_from_summary(spec: SweepSpec, summary: np.ndarray,
                           shape: tuple[int, ...]) -> dict[str, np.ndarray]:
-    valid = summary[:, 0] != codes.INVALID
-    values = {
-        "outcome": summary[:, 0].astype(np.int8),
-        "time": summary[:, 3],
-        "hops": np.where(valid, summary[:, 4], -1).astype(np.int64),
-        "distance": summary[:, 5],
-        "energy_error": summary[:, 6],
-        "steps": np.where(valid, summary[:, 7], -1).astype(np.int64),
-    }
-    return {name: values[name].reshape(shape) for name in spec.outputs}
+    values = summary_outputs(summary, shape)
+    return {name: values[name] for name in spec.outputs}
 
 
 def _empty_dataset(spec: SweepSpec, lazy: bool):

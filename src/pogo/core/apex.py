@@ -43,12 +43,13 @@ def apex_return(stiffness, leg_length, mass, gravity, theta, energy, height, rto
     summary, _events, _n = run_adaptive(
         stiffness, leg_length, mass, gravity, 0.0, speed, height, 0.0, theta, T_ONE_HOP, 1,
         rtol, method, 0.0, no_samples, False)
-    outcome = int(summary[0])
+    outcome = int(summary[codes.S_OUTCOME])
     if outcome != codes.SURVIVED:
         return math.nan, outcome
-    if summary[4] < 1 or summary[12] != 0.0:
+    # the run ends at the top of its second flight: an apex only if ẏ is zero there
+    if summary[codes.S_HOPS] < 1 or summary[codes.S_FINAL + 3] != 0.0:
         return math.nan, NO_APEX
-    return summary[10], codes.SURVIVED
+    return summary[codes.S_FINAL + 1], codes.SURVIVED
 
 
 @njit(cache=True, nogil=True)

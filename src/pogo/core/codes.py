@@ -48,5 +48,13 @@ SAMPLE_COLUMNS = (
     "t", "x", "y", "xdot", "ydot", "leg_length", "theta", "leg_rate", "thetadot",
     "foot_x", "stance",
 )
+# Columns of a run's summary, as the kernels return it.
+SUMMARY_COLUMNS = (
+    "outcome", "detail", "failure", "time", "hops", "distance", "energy_error", "steps",
+    "rejected_steps", "x", "y", "xdot", "ydot", "leg_length", "theta", "leg_rate", "thetadot",
+)
+S_OUTCOME, S_DETAIL, S_FAILURE, S_TIME, S_HOPS, S_DISTANCE, S_ENERGY_ERROR, S_STEPS = range(8)
+S_REJECTED, S_FINAL = 8, 9
+N_SUMMARY = len(SUMMARY_COLUMNS)
 N_EVENT_COLUMNS = len(EVENT_COLUMNS)
 N_SAMPLE_COLUMNS = len(SAMPLE_COLUMNS)

@@ -696,7 +696,7 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
 @njit(cache=True)
 def _summary(outcome, detail, failure, t, hops, distance, energy_error, accepted, rejected,
              x, y, xdot, ydot, length, theta, length_rate, thetadot):
-    summary = np.empty(17)
+    summary = np.empty(codes.N_SUMMARY)
     summary[0] = outcome
     summary[1] = detail
     summary[2] = failure
@@ -879,7 +879,7 @@ def run_batch(points, t_max, max_hops, method, rtol, dt, out):
         As for :func:`run_adaptive` and :func:`run_fixed_step`.
     method : int
         One of the ``codes.METHOD_*`` integrator codes.
-    out : ndarray, shape (n, 17)
+    out : ndarray, shape (n, codes.N_SUMMARY)
         Summaries (see :func:`run_adaptive`); an invalid start gets outcome
         ``codes.INVALID`` and NaN elsewhere.
 
