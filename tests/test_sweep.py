@@ -202,6 +202,14 @@ def test_cli_sweep_and_plot(tmp_path):
                     str(tmp_path / "t.zarr"))
     assert line.returncode == 0
     assert pogo_cli("plot", str(tmp_path / "t.zarr"), "--var", "time").returncode == 0
+    again = pogo_cli("sweep", "--vary", "theta=1.7:2.1:9", "--t-max", "1", "--out",
+                     str(tmp_path / "t.zarr"))
+    assert again.returncode == 0 and "already complete" in again.stderr
+    other = pogo_cli("sweep", "--vary", "theta=1.7:2.1:9", "--t-max", "2", "--out",
+                     str(tmp_path / "t.zarr"))
+    assert other.returncode == 2
+    assert other.stderr.strip().splitlines() == [other.stderr.strip()]
+    assert "different settings (t_max)" in other.stderr
     bad = pogo_cli("plot", str(out), "--var", "speed")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
     bad = pogo_cli("sweep", "--vary", "spin=1:2:3")

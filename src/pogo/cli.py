@@ -14,6 +14,7 @@ import typer
 
 from pogo.model import SEED_EXAMPLE, ParameterError, Pogo, State
 from pogo.simulate import DEFAULT_DT, DEFAULT_OUTPUT_STEP, DEFAULT_RTOL
+from pogo.sweep import SweepStoreError
 
 SEED_TEXT = ",".join(f"{v:g}" for v in SEED_EXAMPLE)
 
@@ -86,7 +87,7 @@ Ydot = Annotated[float | None, typer.Option(
     show_default=False)]
 Theta = Annotated[float | None, typer.Option(
     "--theta", help="Incident leg angle θ_I, rad, 0 < θ < π; held in every flight. "
-    "[default: 2]", rich_help_panel=START, show_default=False)]
+    "Default: 2.", rich_help_panel=START, show_default=False)]
 Thetadot = Annotated[float | None, typer.Option(
     "--thetadot", help="Leg angular velocity, rad/s (the seed's ninth value; the flywheel "
     "holds the leg in flight, so it does not change a run). Default: 0.",
@@ -310,7 +311,7 @@ def animate(
                           thetadot, state)
     result, _wall = _run(robot, start, t_max, max_hops, integrator, dt, rtol, output_step)
     write_animation(result, out, fps=fps, speed=speed)
-    typer.echo(f"{result.outcome.value}: {result.message}")
+    typer.echo(result.message)
     typer.echo(f"wrote animation: {out}")
 
 
@@ -351,8 +352,15 @@ def _sweep_progress():
 
 def run_sweep_with_progress(robot, start, vary, **kwargs):
     """Run :func:`pogo.sweep` with a progress bar (points per second, time left) on stderr."""
+    from pogo.sweep import prepare_store
     from pogo.sweep import sweep as run
 
+    if kwargs.get("store") is not None:
+        done, total = prepare_store(robot, start, vary, **kwargs)
+        if done:
+            state = "already complete" if done == total else "resuming"
+            print(f"{kwargs['store']}: {state}, {done} of {total} chunks saved earlier",
+                  file=sys.stderr)
     started = time.perf_counter()
     with _sweep_progress() as bar:
         task = bar.add_task("sweep", total=None, rate="-")
@@ -592,8 +600,9 @@ def gait(
 ) -> None:
     """Periodic gaits: the apex return map's fixed points, their stability, and maps.
 
-    The robot defaults to the seed's (k = 200 N/m, l0 = 0.5 m, m = 0.3 kg); the
-    energy to an apex at 0.5 m moving at 5.3 m/s, where the seed's robot runs.
+    The robot defaults to the seed's (k = 200 N/m, l0 = 0.5 m, m = 0.3 kg), the
+    energy to that of an apex at 0.5 m moving at 5.3 m/s, about the running speed
+    that pogo reproduce finds for it.
     """
     import math
 
@@ -702,7 +711,7 @@ def main(argv: list[str] | None = None) -> int:
         message = " ".join(error.format_message().split())
         print(f"pogo: error: {message}{where}", file=sys.stderr)
         return 2
-    except ParameterError as error:
+    except (ParameterError, SweepStoreError) as error:
         print(f"pogo: error: {error}", file=sys.stderr)
         return 2
     except (typer.Abort, KeyboardInterrupt):

@@ -90,11 +90,12 @@ def plot_state(result: Result, path: str | Path | None = None, dpi: int = 120) -
         ax.grid(alpha=0.3)
         if len(series) > 1:
             ax.legend(loc="upper right", fontsize=8)
-    axes[1].axhline(math.pi / 2, color="0.5", lw=0.8, ls="--")
+    axes[1].axhline(math.pi / 2, color="0.5", lw=0.8, ls="--", label="θ = π/2")
+    axes[1].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time t (s)")
     axes[-1].ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
     axes[0].set_title(_title(result), fontsize=9)
-    if intervals:
+    if any(end > start for start, end in intervals):
         from matplotlib.patches import Patch
 
         axes[0].legend(handles=[Patch(color=STANCE_COLOR, label="stance")],
@@ -264,7 +265,8 @@ def _plot_plain(dataset, var, dims, path, dpi, title) -> Figure:
         ax.set_xlabel(_axis_label(dataset, xdim))
         ax.set_ylabel(_axis_label(dataset, ydim))
         ax.set_facecolor("#e0e0e0")
-    ax.set_title(heading + ("\n(grey: none)" if len(dims) == 2 else ""), fontsize=9)
+    ax.set_title(heading + ("\n(grey: none)" if len(dims) == 2 and title is None else ""),
+                 fontsize=9)
     if path is not None:
         fig.savefig(path, dpi=dpi)
     return fig
@@ -324,8 +326,8 @@ def plot_return_map(robot, theta: float, energy: float, path: str | Path | None 
                 label="hop fails")
     ax.set_xlim(lo, hi)
     ax.set_ylim(lo, hi)
-    ax.set_xlabel("apex height y_n (m)")
-    ax.set_ylabel("next apex height y_{n+1} (m)")
+    ax.set_xlabel("apex height $y_n$ (m)")
+    ax.set_ylabel("next apex height $y_{n+1}$ (m)")
     ax.set_title(f"k = {robot.stiffness:.4g} N/m, l0 = {robot.leg_length:g} m, "
                  f"m = {robot.mass:g} kg, θ = {theta:.4g} rad (α0 = "
                  f"{math.degrees(math.pi - theta):.3g}°), E = {energy:.4g} J", fontsize=8)

@@ -275,6 +275,7 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
               < mean_relative(Outcome.FELL_BACK))
     angle_survivors = int(np.count_nonzero(
         seed_line["outcome"].values == Outcome.SURVIVED.code))
+    spring_matters = across_k > 1e-3  # a millisecond, against falls of 0.01-0.3 s
     short_best = at_seed["leg_length"] == float(seed_map["leg_length"].values.min())
     short_stiff = (at_run["leg_length"] <= float(np.median(run_map["leg_length"].values))
                    and at_run["stiffness"] >= float(np.median(run_map["stiffness"].values)))
@@ -308,7 +309,9 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
             f"survives the full {STUDY['t_max']:g} s for ẋ from {band[0]:.3g} to {band[1]:.3g} "
             f"m/s: there the flywheel's fixed θ = 2 rad gives a self-stable running gait. We use "
             f"the middle of that band, **ẋ = {running_speed:g} m/s**, for the repeated study.",
-            f"At that speed the example runs {running.hops} hops in 3 s and settles on apex "
+            f"At that speed the example runs {running.hops} hops in {running.t_max:g} s (a "
+            f"shorter run than the studies' {STUDY['t_max']:g} s, so that its figures stay "
+            "readable) and settles on apex "
             f"height {running.apex_heights[-1]:.4f} m (figures 2–3, running).",
         ], ["speed_scan.png", "fig2_state_running.png", "fig3_path_running.png"],
             ["speed_scan.nc", "fig2_example_running.nc"]),
@@ -317,21 +320,21 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
             "in both survival time and distance.",
             f"**What we find at the seed's 0.2 m/s:** legs longer than y0/sin θ = "
             f"{longest_leg:.3f} m start with the foot below the ground (grey: not a valid run). "
-            f"Of the {valid_seed} valid runs, {fell_seed} fall back, {first_touchdown} of them at "
-            f"the first touchdown. The longest survival is {t_seed:.4g} s at "
+            f"Of the {valid_seed} valid runs, {fell_seed} fall back, {first_touchdown} of them in "
+            f"their first stance. The longest survival is {t_seed:.4g} s at "
             f"{_fmt_coords(at_seed)}"
             + (f" (tied with {ties_seed - 1} more points)" if ties_seed > 1 else "") + ". "
             + (("Survival time is then the time of the fall to the ground, longer the shorter "
                 "the leg, because a short leg reaches the ground later from y0 = 0.5 m. ")
                if short_best and first_touchdown == fell_seed else "")
-            + ("The spring constant does not change survival time at any leg length: the run "
-               "ends at touchdown, before the spring acts. "
-               if across_k < 1e-12 else
+            + (f"The spring constant changes survival time by at most {across_k:.2g} s at any "
+               "leg length: the runs end at or just after the first touchdown, before the "
+               "spring has done anything. " if not spring_matters else
                f"The spring constant changes survival time by up to {across_k:.3g} s at a "
                "given leg length. ")
             + ("So 'short legs do best' is reproduced, because short legs fall for longer "
                "before the first touchdown; 'stiff springs do best' is not, at this speed."
-               if short_best and across_k < 1e-12 else
+               if short_best and not spring_matters else
                "The seed's ranking is " + ("partly " if short_best else "not ")
                + "reproduced at this speed."),
             f"**At ẋ = {running_speed:g} m/s:** {int(survivors.sum())} runs survive the full "
@@ -444,7 +447,8 @@ def _gait_section(robot, running_state, out: Path, n: int) -> Section:
 def _write_report(report: Report, resolution: int) -> None:
     from pogo import __version__
 
-    header = (f"Made by pogo {__version__} with `pogo reproduce --resolution {resolution}` in "
+    header = (f"Made by pogo {__version__} with `pogo reproduce --out {report.out_dir.name} "
+              f"--resolution {resolution}` in "
               f"{report.seconds:.0f} s. Survival times and distances come from the exact "
               f"simulator unless marked Euler; every map's data is in the .nc file named "
               f"beside it. Time limit {STUDY['t_max']:g} s.")

@@ -57,7 +57,7 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "xdot": ("m/s", "start horizontal velocity"),
     "y": ("m", "start height"),
     "ydot": ("m/s", "start vertical velocity"),
-    "theta": ("rad", "incident leg angle theta_I"),
+    "theta": ("rad", "incident leg angle θ_I"),
 }
 _POINT_ORDER = ("stiffness", "leg_length", "mass", "gravity", "x", "xdot", "y", "ydot", "theta")
 OUTCOME_FLAG_MEANINGS = " ".join(o.value for o in sorted(Outcome, key=lambda o: o.code))
@@ -578,6 +578,29 @@ def sweep(
     dataset.close()
     shutil.rmtree(zarr_store.path)
     return loaded
+
+
+def prepare_store(robot: Pogo, state: State, vary: Mapping[str, Iterable[float]],
+                  store: str | Path, t_max: float = 10.0, max_hops: int | None = None, *,
+                  integrator: str = DEFAULT_INTEGRATOR, rtol: float = DEFAULT_RTOL,
+                  dt: float = DEFAULT_DT, chunk_points: int | None = None,
+                  **_ignored: Any) -> tuple[int, int]:
+    """Create or check the store of a sweep before it runs; ``(chunks done, chunks)``.
+
+    Takes the arguments of :func:`sweep`. Raises :class:`SweepStoreError` for a
+    store made with other settings, so a caller can refuse before any work.
+    """
+    spec = SweepSpec.build(robot, state, vary, t_max, max_hops, integrator, rtol, dt,
+                           chunk_points)
+    target = Path(store)
+    if target.suffix.lower() == ".nc":
+        target = target.with_name(target.name + ".partial.zarr")
+    elif target.suffix.lower() != ".zarr":
+        raise ParameterError("store", str(store), "a path ending in .zarr or .nc")
+    if not target.parent.is_dir():
+        raise ParameterError("store", str(store), "a path in an existing folder")
+    zarr_store = _ZarrStore(target, spec)
+    return int(zarr_store.done.sum()), zarr_store.n_blocks
 
 
 def _with_dask(spec, todo, scheduler, workers, on_block):

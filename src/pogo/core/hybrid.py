@@ -222,37 +222,44 @@ def _taylor_finish(which, tau, delta, rel_x, rel_y, rel_xdot, rel_ydot, tol, k_o
                    leg_length, gravity):
     """Finish a root a tiny time ``delta`` away from an exact state by Taylor expansion.
 
-    Called only when ω·|delta| ≤ 1e-5, where a third-order expansion in
-    position (second in velocity) is exact to rounding.
+    Called only when ω·|delta| ≤ ``TAYLOR_REACH``, where a fourth-order expansion
+    in position (third in velocity) is exact to rounding. The derivatives of the
+    acceleration a = κ f(l) r − g ŷ, with f = l0/l − 1, follow from
+    ḟ = −l0 (r·v)/l³ and f̈ = −l0 [(v·v + r·a)/l³ − 3 (r·v)²/l⁵].
     """
     accel_x, accel_y = stance_acceleration(rel_x, rel_y, k_over_m, leg_length, gravity)
     length_sq = rel_x * rel_x + rel_y * rel_y
     length = math.sqrt(length_sq)
-    factor = k_over_m * (leg_length / length - 1.0)
-    radial = k_over_m * leg_length * (rel_x * rel_xdot + rel_y * rel_ydot) / (length_sq * length)
-    jerk_x = factor * rel_xdot - radial * rel_x
-    jerk_y = factor * rel_ydot - radial * rel_y
+    length_cubed = length_sq * length
+    radial = rel_x * rel_xdot + rel_y * rel_ydot
+    f = leg_length / length - 1.0
+    f_dot = -leg_length * radial / length_cubed
+    f_ddot = -leg_length * (
+        (rel_xdot * rel_xdot + rel_ydot * rel_ydot + rel_x * accel_x + rel_y * accel_y)
+        / length_cubed
+        - 3.0 * radial * radial / (length_cubed * length_sq))
+    jerk_x = k_over_m * (f_dot * rel_x + f * rel_xdot)
+    jerk_y = k_over_m * (f_dot * rel_y + f * rel_ydot)
+    snap_x = k_over_m * (f_ddot * rel_x + 2.0 * f_dot * rel_xdot + f * accel_x)
+    snap_y = k_over_m * (f_ddot * rel_y + 2.0 * f_dot * rel_ydot + f * accel_y)
     d = delta
-    for _ in range(4):
-        px = rel_x + d * (rel_xdot + d * (0.5 * accel_x + d * jerk_x / 6.0))
-        py = rel_y + d * (rel_ydot + d * (0.5 * accel_y + d * jerk_y / 6.0))
-        vx = rel_xdot + d * (accel_x + 0.5 * d * jerk_x)
-        vy = rel_ydot + d * (accel_y + 0.5 * d * jerk_y)
+    px = py = vx = vy = 0.0
+    for _ in range(6):
+        px = rel_x + d * (rel_xdot + d * (0.5 * accel_x + d * (jerk_x / 6.0 + d * snap_x / 24.0)))
+        py = rel_y + d * (rel_ydot + d * (0.5 * accel_y + d * (jerk_y / 6.0 + d * snap_y / 24.0)))
+        vx = rel_xdot + d * (accel_x + d * (0.5 * jerk_x + d * snap_x / 6.0))
+        vy = rel_ydot + d * (accel_y + d * (0.5 * jerk_y + d * snap_y / 6.0))
         value, slope = _event_function(which, px, py, vx, vy, k_over_m, leg_length, gravity)
         if slope == 0.0:
             break
         correction = value / slope
-        d -= correction
         if abs(correction) <= tol:
             break
-    px = rel_x + d * (rel_xdot + d * (0.5 * accel_x + d * jerk_x / 6.0))
-    py = rel_y + d * (rel_ydot + d * (0.5 * accel_y + d * jerk_y / 6.0))
-    vx = rel_xdot + d * (accel_x + 0.5 * d * jerk_x)
-    vy = rel_ydot + d * (accel_y + 0.5 * d * jerk_y)
+        d -= correction
     return tau + d, px, py, vx, vy
 
 
-TAYLOR_REACH = 1e-5
+TAYLOR_REACH = 1e-4
 
 
 @njit(cache=True)
@@ -265,7 +272,7 @@ def _locate(which, lo, hi, f_lo, t_start, span, omega, start, end, k_over_m, leg
     value at ``lo``. A guess from quintic Hermite interpolation is refined by
     Newton's method on true RKN steps of the trial length from the start of the
     step, kept inside the bracket; once the Newton correction is below
-    1e-5/ω it is finished by Taylor expansion about the last exact state.
+    1e-4/ω it is finished by Taylor expansion about the last exact state.
     Returns ``(ok, tau, x, y, xdot, ydot)``.
     """
     sign_lo = f_lo < 0.0
