@@ -154,3 +154,11 @@ def test_cli_gait(tmp_path):
     assert plotted.returncode == 0, plotted.stderr
     bad = pogo_cli("--theta", "2", "--attack-angle", "60")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_coarse_scans_still_find_gaits_next_to_the_range_ends(gaits):
+    """The stable gait lies 0.011 m above l0·sin θ, below the first midpoint of an 8-point scan."""
+    coarse = fixed_points(GEYER, THETA, ENERGY, n_scan=8)
+    assert [g.stable for g in coarse] == [True, False]
+    for found, fine in zip(coarse, gaits, strict=True):
+        assert found.apex_height == pytest.approx(fine.apex_height, abs=1e-11)

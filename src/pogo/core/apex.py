@@ -26,6 +26,7 @@ NO_APEX = 6
 T_ONE_HOP = 1e6
 MAX_FIXED_POINTS = 8
 ROOT_ITERATIONS = 200
+EDGE_BISECTIONS = 32
 
 
 @njit(cache=True)
@@ -91,9 +92,11 @@ def fixed_points(stiffness, leg_length, mass, gravity, theta, energy, n_scan, rt
                  out_heights, out_multipliers, out_errors):
     """Fixed points of the apex map in l0·sin θ < y < E/(m g); returns how many were found.
 
-    The range is scanned at ``n_scan`` heights; every sign change of P(y) − y
-    between two hops that both succeed is refined by the Illinois method to
-    1e-13 m. Fixed points where P(y) − y touches zero without changing sign
+    The range is scanned at ``n_scan`` heights and just inside its ends; every
+    sign change of P(y) − y is refined by the Illinois method to 1e-13 m. Where the hop fails on one
+    side of a scan interval, the edge of the valid heights is found by
+    bisection first, so a fixed point next to a failure boundary is still
+    bracketed. Fixed points where P(y) − y touches zero without changing sign
     are not found. Writes heights (m), multipliers dP/dy and their error
     estimates into the output arrays (at most ``MAX_FIXED_POINTS``).
     Returns ``(count, evaluations)``.
@@ -107,12 +110,34 @@ def fixed_points(stiffness, leg_length, mass, gravity, theta, energy, n_scan, rt
     span = hi - lo
     prev_h = math.nan
     prev_g = math.nan
-    for i in range(n_scan):
-        h = lo + span * (i + 0.5) / n_scan
+    for i in range(n_scan + 2):
+        # the grid's midpoints, plus two points just inside the ends of the range
+        if i == 0:
+            h = lo + 1e-9 * span
+        elif i == n_scan + 1:
+            h = hi - 1e-9 * span
+        else:
+            h = lo + span * (i - 0.5) / n_scan
         g = _gap(stiffness, leg_length, mass, gravity, theta, energy, h, rtol, method)
         evaluations += 1
-        if math.isfinite(g) and math.isfinite(prev_g) and (g == 0.0 or (g < 0.0) != (prev_g < 0.0)):
-            a, fa, b, fb = prev_h, prev_g, h, g
+        a, fa, b, fb = prev_h, prev_g, h, g
+        if i > 0 and math.isfinite(g) != math.isfinite(prev_g):
+            # the hop fails on one side: find the edge of the valid heights, where a
+            # fixed point squeezed against the failure boundary would change sign
+            good, f_good, bad = (prev_h, prev_g, h) if math.isfinite(prev_g) else (h, g, prev_h)
+            for _ in range(EDGE_BISECTIONS):
+                middle = 0.5 * (good + bad)
+                f_middle = _gap(stiffness, leg_length, mass, gravity, theta, energy, middle,
+                                rtol, method)
+                evaluations += 1
+                if not math.isfinite(f_middle):
+                    bad = middle
+                elif (f_middle < 0.0) != (f_good < 0.0):
+                    a, fa, b, fb = good, f_good, middle, f_middle
+                    break
+                else:
+                    good, f_good = middle, f_middle
+        if math.isfinite(fa) and math.isfinite(fb) and (fb == 0.0 or (fb < 0.0) != (fa < 0.0)):
             side = 0
             root = b
             for _ in range(ROOT_ITERATIONS):
