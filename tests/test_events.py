@@ -136,3 +136,30 @@ def test_extreme_parameters_finish(stiffness, mass):
     result = run(k=stiffness, m=mass, xdot=1.0, y=0.6, theta=1.9, t_max=0.5)
     assert result.outcome in set(Outcome)
     assert result.time <= 0.5
+
+
+@given(theta=st.floats(min_value=0.9, max_value=1.5), speed=st.floats(min_value=1.0, max_value=5.0),
+       inward=st.floats(min_value=1e-4, max_value=0.3),
+       relative_stiffness=st.floats(min_value=50.0, max_value=3000.0))
+def test_no_liftoff_is_skipped_in_near_tangential_landings(theta, speed, inward,
+                                                           relative_stiffness):
+    """Landings almost perpendicular to the leg: the spring barely loads before liftoff.
+
+    A skipped liftoff would leave the spring stretched beyond its rest length in
+    stance; every sampled stance state must have l ≤ l0 and every liftoff l̇ > 0.
+    """
+    length, mass = 0.5, 0.3
+    robot = pogo.Pogo(relative_stiffness * mass * 9.81 / length, length, mass)
+    radial = np.array([math.cos(theta), math.sin(theta)])
+    tangent = np.array([math.sin(theta), -math.cos(theta)])
+    velocity = speed * (tangent * math.sqrt(1 - inward**2) - radial * inward)
+    state = pogo.State(x=0.0, xdot=float(velocity[0]), y=length * math.sin(theta),
+                       ydot=float(velocity[1]), theta=theta)
+    result = pogo.simulate(robot, state, t_max=1.0, output_step=1e-4)
+    traj = result.trajectory
+    stance = traj.stance > 0
+    assert np.all(traj.leg_length[stance] <= length * (1 + 1e-12))
+    for liftoff in result.events_of("liftoff"):
+        assert liftoff.leg_rate > 0
+        assert abs(liftoff.leg_length - length) <= 1e-13
+    assert result.energy_error < 1e-11
