@@ -292,8 +292,10 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
             "**Seed's claim:** the example run (k, l, m, x, ẋ, y, ẏ, θ, θ̇) = "
             "(200, 0.5, 0.3, 0, 0.2, 0.5, −0.3, 2, 0) oscillates over several contacts.",
             f"**What we find:** it falls back at its first touchdown, at t = {example.time:.4f} s, "
-            f"after {example.hops} hops. {example.message}",
-            f"**Why:** at touchdown the mass moves at ẋ = {touchdown.xdot:.3g} m/s and ẏ = "
+            f"without completing a hop. {example.message}"
+            if example.hops == 0 and example.outcome == Outcome.FELL_BACK else
+            f"**What we find:** {example.message} ({example.hops} hops).",
+            (f"**Why:** at touchdown the mass moves at ẋ = {touchdown.xdot:.3g} m/s and ẏ = "
             f"{touchdown.ydot:.3g} m/s. About a foot planted at θ = 2 rad, the leg's angular "
             f"velocity θ̇ = (r_x ẏ − r_y ẋ)/l² = {touchdown.thetadot:+.3f} rad/s is already ≥ 0, "
             "so the mass cannot pivot forward over the foot: the seed's own rule 1 applies at the "
@@ -301,7 +303,10 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
             f"fixed-step Euler method (dt = {STUDY['euler_dt']:g} s) agrees: it falls back after "
             f"{euler_example.steps} steps (t = {euler_example.time:.4f} s). An oscillation over "
             "several contacts cannot come from this model at 0.2 m/s; it would need the fall-back "
-            "rule to be skipped at the touchdown instant.",
+            "rule to be skipped at the touchdown instant.")
+            if touchdown.thetadot >= 0 else
+            f"**Why:** at touchdown θ̇ = {touchdown.thetadot:+.3f} rad/s < 0, so the mass "
+            "pivots forward over the foot; the run then ends as the message says.",
         ], ["fig2_state_seed.png", "fig3_path_seed.png"], ["fig2_example_seed.nc"]),
         Section("A forward speed where the seed's robot really runs", [
             f"Keeping every other value of the seed's example, we scanned the forward speed ẋ "
@@ -327,9 +332,12 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
             + (("Survival time is then the time of the fall to the ground, longer the shorter "
                 "the leg, because a short leg reaches the ground later from y0 = 0.5 m. ")
                if short_best and first_touchdown == fell_seed else "")
-            + (f"The spring constant changes survival time by at most {across_k:.2g} s at any "
-               "leg length: the runs end at or just after the first touchdown, before the "
-               "spring has done anything. " if not spring_matters else
+            + (("The spring constant does not change survival time at any leg length"
+                if across_k == 0 else
+                f"The spring constant changes survival time by at most {across_k:.2g} s at "
+                "any leg length")
+               + ": the runs end at or just after the first touchdown, before the spring has "
+               "done anything. " if not spring_matters else
                f"The spring constant changes survival time by up to {across_k:.3g} s at a "
                "given leg length. ")
             + ("So 'short legs do best' is reproduced, because short legs fall for longer "
