@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterable, Mapping
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -28,7 +27,7 @@ from pogo.core import apex as apex_core
 from pogo.core.tableaus import ADAPTIVE_METHODS, METHOD_IDS
 from pogo.model import ParameterError, Pogo, check_angle
 from pogo.result import Outcome
-from pogo.simulate import DEFAULT_INTEGRATOR, DEFAULT_RTOL, default_workers, simulate
+from pogo.simulate import DEFAULT_INTEGRATOR, DEFAULT_RTOL, default_workers, in_parallel, simulate
 
 __all__ = [
     "ApexMap",
@@ -119,24 +118,10 @@ def apex_map(robot: Pogo, theta: float, energy: float, heights: Iterable[float],
                       float(energy)], (n, 1))
     nxt = np.empty(n)
     code = np.empty(n, dtype=np.int64)
-    _threaded(n, workers, lambda s: apex_core.apex_map_batch(
-        params[s], heights[s], float(rtol), method, nxt[s], code[s]))
+    in_parallel(n, lambda s: apex_core.apex_map_batch(
+        params[s], heights[s], float(rtol), method, nxt[s], code[s]), workers,
+        max(1, -(-n // (4 * default_workers()))))
     return ApexMap(heights, nxt, np.array([_outcome_name(c) for c in code]))
-
-
-def _threaded(n: int, workers: int | None, job: Callable[[slice], None],
-              chunk: int | None = None) -> None:
-    workers = default_workers() if workers is None else int(workers)
-    if workers < 1:
-        raise ParameterError("workers", workers, "an integer >= 1")
-    chunk = chunk or max(1, -(-n // (4 * workers)))
-    slices = [slice(i, min(n, i + chunk)) for i in range(0, n, chunk)]
-    if workers == 1 or len(slices) == 1:
-        for s in slices:
-            job(s)
-        return
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        list(pool.map(job, slices))
 
 
 @dataclass(frozen=True)
@@ -434,9 +419,9 @@ def stability_map(robot: Pogo, energy: float, vary: Mapping[str, Iterable[float]
     mults = np.full((n, k), np.nan)
     errors = np.full((n, k), np.nan)
     started = time.perf_counter()
-    _threaded(n, workers, lambda s: apex_core.fixed_points_batch(
+    in_parallel(n, lambda s: apex_core.fixed_points_batch(
         params[s], int(n_scan), float(rtol), method, count[s], heights[s], mults[s], errors[s],
-        evaluations[s]), chunk=max(1, n // (16 * default_workers())))
+        evaluations[s]), workers, max(1, n // (16 * default_workers())))
     seconds = time.perf_counter() - started
     valid = np.arange(k)[None, :] < count[:, None]
     stable = valid & (np.abs(mults) < 1.0)

@@ -279,31 +279,46 @@ def run_points(points: np.ndarray, t_max: float, max_hops: int | None, integrato
     t_max, max_hops, rtol, dt, _ = check_settings(t_max, max_hops, integrator, rtol, dt, None)
     n = points.shape[0]
     out = np.empty((n, codes.N_SUMMARY))
+    hop_limit = -1 if max_hops is None else max_hops
+    method = METHOD_IDS[integrator]
+
+    def work(rows: slice) -> None:
+        run_batch(points[rows], t_max, hop_limit, method, rtol, dt, out[rows])
+
+    in_parallel(n, work, workers, chunk_size, progress)
+    return out
+
+
+def in_parallel(n: int, job: Callable[[slice], None], workers: int | None = None,
+                chunk_size: int | None = None,
+                progress: Callable[[int], None] | None = None) -> None:
+    """Call ``job`` on consecutive slices of ``range(n)`` on ``workers`` threads.
+
+    The jobs are compiled kernels that release the GIL and write disjoint rows,
+    so the result does not depend on the threads or the slicing. ``progress``
+    is called with the size of each finished slice, in order.
+    """
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError("workers", workers, "an integer >= 1")
     if chunk_size is None:
         chunk_size = max(1, min(4096, -(-n // (8 * workers))))
-    hop_limit = -1 if max_hops is None else max_hops
-    method = METHOD_IDS[integrator]
+    slices = [slice(start, min(n, start + chunk_size)) for start in range(0, n, chunk_size)]
 
-    def work(start: int) -> int:
-        stop = min(n, start + chunk_size)
-        run_batch(points[start:stop], t_max, hop_limit, method, rtol, dt, out[start:stop])
-        return stop - start
+    def run(rows: slice) -> int:
+        job(rows)
+        return rows.stop - rows.start
 
-    starts = range(0, n, chunk_size)
-    if workers == 1 or n <= chunk_size:
-        for start in starts:
-            done = work(start)
+    if workers == 1 or len(slices) <= 1:
+        finished = map(run, slices)
+        for done in finished:
             if progress is not None:
                 progress(done)
-    else:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            for done in pool.map(work, starts):
-                if progress is not None:
-                    progress(done)
-    return out
+        return
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        for done in pool.map(run, slices):
+            if progress is not None:
+                progress(done)
 
 
 def simulate_batch(
