@@ -115,18 +115,24 @@ def rkn_stages(method):
     return _C1210.shape[0]
 
 
+_ORDER86, _ORDER1210 = _RKN86["embedded_order"], _RKN1210["embedded_order"]
+_FSAL86, _FSAL1210 = _RKN86["fsal"], _RKN1210["fsal"]
+
+
 @njit(cache=True, inline="always")
 def rkn_embedded_order(method):
     """Order of the embedded (error-estimating) solution of a pair."""
     if method == METHOD_RKN86:
-        return 6
-    return 10
+        return _ORDER86
+    return _ORDER1210
 
 
 @njit(cache=True, inline="always")
 def rkn_is_fsal(method):
     """Whether the last stage is the acceleration at the new point (first same as last)."""
-    return method == METHOD_RKN86
+    if method == METHOD_RKN86:
+        return _FSAL86
+    return _FSAL1210
 
 
 @njit(cache=True)
