@@ -172,6 +172,20 @@ def reproduce(out_dir: str | Path, resolution: int = 100, workers: int | None = 
         maps[label] = grid
         lines[label] = line
 
+    # -- the seed's own unit: timesteps alive with its Euler method, at its values -----
+    seed_steps = {}
+    for name, vary in (("fig45", {"leg_length": lengths, "stiffness": stiffnesses}),
+                       ("fig67", {"theta": angles})):
+        steps = sweep(robot, seed_state, vary, t_max=t_max, integrator="euler",
+                      dt=STUDY["euler_dt"], workers=workers,
+                      progress=progress_for(f"Euler timesteps alive ({name}, seed)"))
+        steps.to_netcdf(out / f"{name}_euler_seed.nc", engine="h5netcdf")
+        figure = "fig4_timesteps" if name == "fig45" else "fig6_timesteps"
+        plot_sweep(steps, "steps", out / f"{figure}_euler_seed.png",
+                   title=f"Euler (dt = {STUDY['euler_dt']:g} s): timesteps alive, the seed's "
+                         "values")
+        seed_steps[name] = steps
+
     # -- the seed's Euler method next to the exact simulator ---------------------------
     euler = sweep(robot, running_state, {"leg_length": lengths, "stiffness": stiffnesses},
                   t_max=t_max, integrator="euler", dt=STUDY["euler_dt"], workers=workers,
@@ -182,7 +196,8 @@ def reproduce(out_dir: str | Path, resolution: int = 100, workers: int | None = 
     comparison = _compare_methods(maps[SUFFIX_RUNNING], euler, out / "euler_vs_exact.png")
 
     sections = _write_sections(robot, seed_state, example, euler_example, needed, scan,
-                               running_speed, band, running, maps, lines, comparison)
+                               running_speed, band, running, maps, lines, comparison,
+                               seed_steps)
     progress_for("gait analysis")
     sections.append(_gait_section(robot, running_state, out, n2))
     report = Report(out, sections, running_speed, time.perf_counter() - started)
@@ -248,8 +263,19 @@ def _compare_methods(exact, euler, path: Path) -> dict:
     }
 
 
+def _steps_sentence(exact, euler) -> str:
+    """The seed's metric (Euler's timesteps alive) next to the exact outcomes."""
+    valid = exact["outcome"].values != Outcome.INVALID.code
+    same = int(np.count_nonzero((exact["outcome"].values == euler["outcome"].values) & valid))
+    steps, at, _ties = _best(euler, "steps")
+    return (f"In the seed's own unit, timesteps alive with its Euler method (dt = "
+            f"{STUDY['euler_dt']:g} s), the most is {steps:.0f} steps at {_fmt_coords(at)}; "
+            f"Euler ends {same} of the {int(valid.sum())} valid runs the way the exact "
+            "simulator does.")
+
+
 def _write_sections(robot, seed_state, example, euler_example, needed, scan, running_speed,
-                    band, running, maps, lines, comparison) -> list[Section]:
+                    band, running, maps, lines, comparison, seed_steps) -> list[Section]:
     seed_map, run_map = maps[SUFFIX_SEED], maps[SUFFIX_RUNNING]
     seed_line, run_line = lines[SUFFIX_SEED], lines[SUFFIX_RUNNING]
     touchdown = example.events_of("touchdown")[0]
@@ -356,9 +382,11 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
             + (": a short, stiff leg, as the seed found, but only once the robot is fast enough "
                "to run at all." if short_stiff else
                ", not at a short, stiff leg: the seed's claim does not hold at this speed."),
+            _steps_sentence(seed_map, seed_steps["fig45"]),
         ], [f"fig4_survival_{SUFFIX_SEED}.png", f"fig5_distance_{SUFFIX_SEED}.png",
+            "fig4_timesteps_euler_seed.png",
             f"fig4_survival_{SUFFIX_RUNNING}.png", f"fig5_distance_{SUFFIX_RUNNING}.png"],
-            [f"fig45_{SUFFIX_SEED}.nc", f"fig45_{SUFFIX_RUNNING}.nc"]),
+            [f"fig45_{SUFFIX_SEED}.nc", "fig45_euler_seed.nc", f"fig45_{SUFFIX_RUNNING}.nc"]),
         Section("Incident angle (figures 6 and 7)", [
             "**Seed's claim:** a slight incidence angle, around 2 rad, maximises survival time "
             "and distance.",
@@ -380,9 +408,11 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
             + ("An angle near 2 rad is indeed where this robot runs, once its speed lets it "
                "vault." if run_line_ok.size and run_line_ok.min() <= 2.0 <= run_line_ok.max()
                else "The seed's 2 rad is not among the angles at which it runs."),
+            _steps_sentence(seed_line, seed_steps["fig67"]),
         ], [f"fig6_survival_{SUFFIX_SEED}.png", f"fig7_distance_{SUFFIX_SEED}.png",
+            "fig6_timesteps_euler_seed.png",
             f"fig6_survival_{SUFFIX_RUNNING}.png", f"fig7_distance_{SUFFIX_RUNNING}.png"],
-            [f"fig67_{SUFFIX_SEED}.nc", f"fig67_{SUFFIX_RUNNING}.nc"]),
+            [f"fig67_{SUFFIX_SEED}.nc", "fig67_euler_seed.nc", f"fig67_{SUFFIX_RUNNING}.nc"]),
         Section("The seed's Euler method next to the exact simulator", [
             f"The leg length × spring constant study at ẋ = {running_speed:g} m/s, once with the "
             f"exact simulator and once with the seed's fixed-step forward Euler (dt = "
