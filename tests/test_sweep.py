@@ -10,9 +10,12 @@ import time
 import numpy as np
 import pytest
 import xarray as xr
+from hypothesis import given
+from hypothesis import strategies as st
 
 import pogo
 from pogo.result import Outcome
+from pogo.sweep import SweepSpec
 
 ROBOT = pogo.Pogo(200.0, 0.5, 0.3)
 STATE = pogo.State(x=0.0, xdot=3.5, y=0.5, ydot=0.0, theta=1.9)
@@ -247,3 +250,31 @@ def test_cli_ctrl_c_keeps_finished_chunks_and_resumes(tmp_path):
                         {"theta": np.linspace(1.85, 1.95, 60), "xdot": np.linspace(3.3, 3.7, 40)},
                         t_max=60.0)
     assert_same(direct, xr.open_zarr(store).load())
+
+
+
+
+@given(shape=st.lists(st.integers(min_value=1, max_value=9), min_size=1, max_size=4),
+       target=st.integers(min_value=1, max_value=200))
+def test_chunks_tile_the_grid_exactly_once(shape, target):
+    names = ["stiffness", "leg_length", "xdot", "theta"][:len(shape)]
+    vary = {name: np.linspace(1.0, 2.0, n) + (0 if name != "stiffness" else 100)
+            for name, n in zip(names, shape, strict=True)}
+    spec = SweepSpec.build(ROBOT, STATE, vary, 1.0, None, "rkn1210", 1e-12, 1e-4, target)
+    covered = np.zeros(spec.shape, dtype=int)
+    for block in spec.blocks():
+        covered[block] += 1
+        assert covered[block].size <= target
+    assert np.all(covered == 1)
+    assert all(c <= n for c, n in zip(spec.chunks, spec.shape, strict=True))
+
+
+def test_three_varied_quantities(tmp_path):
+    vary = {"theta": [1.8, 1.9, 2.0], "xdot": [3.0, 3.5], "stiffness": [150.0, 200.0, 250.0]}
+    ds = pogo.sweep(ROBOT, STATE, vary, t_max=1.0, store=tmp_path / "cube.zarr", chunk_points=4)
+    assert ds["outcome"].dims == ("theta", "xdot", "stiffness")
+    single = pogo.simulate(pogo.Pogo(250.0, 0.5, 0.3), pogo.State(0.0, 3.0, 0.5, 0.0, 1.9),
+                           t_max=1.0, output_step=None)
+    point = ds.sel(theta=1.9, xdot=3.0, stiffness=250.0)
+    assert float(point["distance"]) == single.distance
+    assert int(point["hops"]) == single.hops
