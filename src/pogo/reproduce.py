@@ -263,6 +263,16 @@ def _compare_methods(exact, euler, path: Path) -> dict:
     }
 
 
+def _study_files(survival: str, distance: str, steps: str,
+                 data: str) -> tuple[list[str], list[str]]:
+    """Images and data of one study at both speeds, named as :func:`reproduce` writes them."""
+    images = [f"{survival}_{SUFFIX_SEED}.png", f"{distance}_{SUFFIX_SEED}.png",
+              f"{steps}_euler_seed.png",
+              f"{survival}_{SUFFIX_RUNNING}.png", f"{distance}_{SUFFIX_RUNNING}.png"]
+    return images, [f"{data}_{SUFFIX_SEED}.nc", f"{data}_euler_seed.nc",
+                    f"{data}_{SUFFIX_RUNNING}.nc"]
+
+
 def _steps_sentence(exact, euler) -> str:
     """The seed's metric (Euler's timesteps alive) next to the exact outcomes."""
     valid = exact["outcome"].values != Outcome.INVALID.code
@@ -383,10 +393,7 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
                "to run at all." if short_stiff else
                ", not at a short, stiff leg: the seed's claim does not hold at this speed."),
             _steps_sentence(seed_map, seed_steps["fig45"]),
-        ], [f"fig4_survival_{SUFFIX_SEED}.png", f"fig5_distance_{SUFFIX_SEED}.png",
-            "fig4_timesteps_euler_seed.png",
-            f"fig4_survival_{SUFFIX_RUNNING}.png", f"fig5_distance_{SUFFIX_RUNNING}.png"],
-            [f"fig45_{SUFFIX_SEED}.nc", "fig45_euler_seed.nc", f"fig45_{SUFFIX_RUNNING}.nc"]),
+        ], *_study_files("fig4_survival", "fig5_distance", "fig4_timesteps", "fig45")),
         Section("Incident angle (figures 6 and 7)", [
             "**Seed's claim:** a slight incidence angle, around 2 rad, maximises survival time "
             "and distance.",
@@ -409,10 +416,7 @@ def _write_sections(robot, seed_state, example, euler_example, needed, scan, run
                "vault." if run_line_ok.size and run_line_ok.min() <= 2.0 <= run_line_ok.max()
                else "The seed's 2 rad is not among the angles at which it runs."),
             _steps_sentence(seed_line, seed_steps["fig67"]),
-        ], [f"fig6_survival_{SUFFIX_SEED}.png", f"fig7_distance_{SUFFIX_SEED}.png",
-            "fig6_timesteps_euler_seed.png",
-            f"fig6_survival_{SUFFIX_RUNNING}.png", f"fig7_distance_{SUFFIX_RUNNING}.png"],
-            [f"fig67_{SUFFIX_SEED}.nc", "fig67_euler_seed.nc", f"fig67_{SUFFIX_RUNNING}.nc"]),
+        ], *_study_files("fig6_survival", "fig7_distance", "fig6_timesteps", "fig67")),
         Section("The seed's Euler method next to the exact simulator", [
             f"The leg length × spring constant study at ẋ = {running_speed:g} m/s, once with the "
             f"exact simulator and once with the seed's fixed-step forward Euler (dt = "
