@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from pogo.core import codes
-from pogo.core.hybrid import run_adaptive
+from pogo.core.adaptive import run_adaptive
 
 NO_APEX = 6
 """Outcome code of a hop whose flight starts descending: its top is no apex."""
