@@ -48,3 +48,23 @@ def test_the_cases_cover_every_outcome():
     assert outcomes == {pogo.Outcome.SURVIVED, pogo.Outcome.FELL_BACK, pogo.Outcome.TRIPPED,
                         pogo.Outcome.COLLAPSED}
     assert math.isfinite(result.distance)
+
+
+def test_a_stance_that_dips_and_returns_within_one_step_lifts_off_after_its_minimum():
+    # A short, stiff leg hit while rotating fast (θ̇ ≈ −85 rad/s): l dips below l0 and
+    # returns inside the first step. At touchdown l = l0 holds only to rounding, which
+    # once sent the liftoff search to the contact instant itself (l̇ < 0 there).
+    k, length, m = 1042.0644974066954, 0.05951663114359532, 1.963616101411131
+    state = (0.0, 4.754672077905598, 0.14757847669215765, -1.1672549756879147,
+             1.2855727403967758)
+    result = pogo.simulate(pogo.Pogo(k, length, m), pogo.State(*state), t_max=1.0,
+                           output_step=None)
+    touchdown = result.events_of("touchdown")[0]
+    liftoff = result.events_of("liftoff")[0]
+    assert liftoff.t > touchdown.t
+    assert liftoff.leg_rate > 0.0
+    x, xdot, y, ydot, theta = state
+    ref = reference_run(k, length, m, 9.81, x, xdot, y, ydot, theta, 1.0)
+    assert result.outcome.value == ref["outcome"]
+    assert result.hops == ref["hops"]
+    assert result.time == pytest.approx(ref["time"], abs=1e-9)

@@ -80,6 +80,7 @@ from pogo.core.integrators import (
     rkn_stages,
     rkn_step_lanes,
 )
+from pogo.core.tableaus import TABLEAUS
 
 MAX_HOPS_BOUND = 10_000_000
 MAX_STANCE_STEPS = 100_000
@@ -93,6 +94,16 @@ MAX_FACTOR = 5.0
 TAYLOR_REACH = 1e-4
 # Lanes a batch keeps in flight: enough to fill the vector units and hide latency.
 BATCH_LANES = 32
+
+
+
+def _full_growth_below(embedded_order):
+    """Error estimates below this grow the step by ``MAX_FACTOR`` (with a margin of 2)."""
+    return 0.5 * (MAX_FACTOR / SAFETY) ** (-(embedded_order + 1.0))
+
+
+_FULL_GROWTH_86 = _full_growth_below(TABLEAUS["rkn86"]["embedded_order"])
+_FULL_GROWTH_1210 = _full_growth_below(TABLEAUS["rkn1210"]["embedded_order"])
 
 # What ended a stance step: a liftoff, or else the outcome code of a terminal event.
 _LIFTOFF_FOUND = 100
@@ -133,10 +144,14 @@ LANE = np.dtype([
     ("end_theta", _F8), ("end_length_rate", _F8), ("end_thetadot", _F8), ("at_start", _B1),
     ("in_stance", _B1), ("phase_limit_hit", _B1), ("energy0", _F8),
     ("max_energy_error", _F8), ("n_events", _I8), ("n_samples", _I8), ("next_sample", _I8),
+    # what the last phase has left to record (_RECORD_*), and what it needs
+    ("pending", _I8), ("fl_t", _F8), ("fl_x", _F8), ("fl_y", _F8), ("fl_xdot", _F8),
+    ("fl_ydot", _F8), ("fl_t_end", _F8), ("fl_apex", _B1), ("fl_touchdown", _B1),
+    ("lo_length", _F8), ("lo_theta", _F8), ("lo_length_rate", _F8), ("lo_thetadot", _F8),
     # the stance
     ("foot_x", _F8), ("rel_x", _F8), ("rel_y", _F8), ("rel_xdot", _F8), ("rel_ydot", _F8),
     ("momentum", _F8), ("pos_scale", _F8), ("vel_scale", _F8), ("accel_x", _F8),
-    ("accel_y", _F8), ("step", _F8), ("first_in_stance", _B1), ("event", _I8),
+    ("accel_y", _F8), ("step", _F8), ("first_in_stance", _B1), ("at_contact", _B1), ("event", _I8),
     ("stance_steps", _I8), ("trial", _F8), ("clamped", _B1), ("omega", _F8),
     # the accepted step
     ("nx", _F8), ("ny", _F8), ("nvx", _F8), ("nvy", _F8), ("naccel_x", _F8),
@@ -196,6 +211,7 @@ def _load(lane, point, stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot
     lane.energy0 = mechanical_energy(mass, stiffness, leg_length, gravity, y0, xdot0, ydot0,
                                      leg_length)
     lane.max_energy_error = 0.0
+    lane.pending = _RECORD_NONE
     lane.n_events = 0
     lane.n_samples = 0
     lane.next_sample = 0
@@ -221,12 +237,18 @@ def _track_energy(lane, y, xdot, ydot, length):
     lane.max_energy_error = max(lane.max_energy_error, err)
 
 
+_RECORD_NONE = 0
+_RECORD_FLIGHT = 1
+_RECORD_LIFTOFF = 2
+_RECORD_END = 3
+
+
 @njit(cache=True)
-def _flight(lane, t_max, max_hops, sample_dt, samples, events, record):
+def _flight(lane, t_max, max_hops):
     """Fly to the next touchdown and set up its stance, or end the run."""
     if lane.phase >= MAX_HOPS_BOUND:
         lane.pc = _PC_FINISH
-        return events
+        return
     lane.phase += 1
     gravity = lane.gravity
     leg_length = lane.leg_length
@@ -236,6 +258,13 @@ def _flight(lane, t_max, max_hops, sample_dt, samples, events, record):
     y = lane.y
     xdot = lane.xdot
     ydot = lane.ydot
+    lane.fl_t = t
+    lane.fl_x = x
+    lane.fl_y = y
+    lane.fl_xdot = xdot
+    lane.fl_ydot = ydot
+    lane.fl_touchdown = False
+    lane.pending = _RECORD_FLIGHT
     tau_apex = time_to_apex(ydot, gravity)
     top = apex_height(y, ydot, gravity)
     starts_on_ground = lane.at_start and y == td_height and ydot < 0.0
@@ -248,14 +277,8 @@ def _flight(lane, t_max, max_hops, sample_dt, samples, events, record):
         tau_end = tau_apex
     else:
         tau_end = touchdown_time(y, ydot, td_height, gravity)
-    if ydot >= 0.0 and not trips and t + tau_apex <= t_max:
-        events, lane.n_events = push_event(
-            events, lane.n_events, record, codes.APEX, t + tau_apex, x + xdot * tau_apex, top,
-            xdot, 0.0, leg_length, lane.theta_i, 0.0, 0.0)
-    t_end = min(t + tau_end, t_max)
-    lane.n_samples, lane.next_sample = sample_flight(
-        samples, lane.n_samples, lane.next_sample, sample_dt, t_end, t, x, y, xdot, ydot,
-        gravity, leg_length, lane.theta_i)
+    lane.fl_apex = ydot >= 0.0 and not trips and t + tau_apex <= t_max
+    lane.fl_t_end = min(t + tau_end, t_max)
     if t + tau_end > t_max:
         tau = t_max - t
         lane.x = x + tau * xdot
@@ -265,13 +288,13 @@ def _flight(lane, t_max, max_hops, sample_dt, samples, events, record):
         lane.outcome = codes.SURVIVED
         lane.phase_limit_hit = False
         lane.pc = _PC_FINISH
-        return events
+        return
     if trips or at_limit:
         lane.x = x + xdot * tau_apex
         lane.y = top
         if tau_apex > 0.0:
             lane.ydot = 0.0
-        lane.t = t_end
+        lane.t = lane.fl_t_end
         lane.outcome = codes.SURVIVED
         if trips:
             lane.outcome = codes.TRIPPED
@@ -279,7 +302,7 @@ def _flight(lane, t_max, max_hops, sample_dt, samples, events, record):
                 lane.detail = codes.DETAIL_LIFTOFF_DESCENDING
         lane.phase_limit_hit = False
         lane.pc = _PC_FINISH
-        return events
+        return
     ydot = touchdown_speed(y, ydot, td_height, gravity)
     x = x + xdot * tau_end
     t = t + tau_end
@@ -305,23 +328,44 @@ def _flight(lane, t_max, max_hops, sample_dt, samples, events, record):
     lane.end_theta = lane.theta_i
     lane.end_length_rate = length_rate0
     lane.end_thetadot = momentum / (leg_length * leg_length)
-    # the first-contact conversion: the rates about the new foot
-    events, lane.n_events = push_event(
-        events, lane.n_events, record, codes.TOUCHDOWN, t, x, td_height, xdot, ydot,
-        leg_length, lane.theta_i, length_rate0, lane.end_thetadot)
+    lane.fl_touchdown = True
     lane.in_stance = True
     lane.phase_limit_hit = False
     if rel_x < 0.0 and momentum >= 0.0:
         lane.outcome = codes.FELL_BACK
         lane.detail = codes.DETAIL_AT_TOUCHDOWN
         lane.pc = _PC_FINISH
-        return events
+        return
     if length_rate0 >= 0.0:
         # The mass moves away from the foot: the spring cannot load.
         lane.outcome = codes.TRIPPED
         lane.detail = codes.DETAIL_LEG_EXTENDING_AT_TOUCHDOWN
         lane.pc = _PC_FINISH
-        return events
+
+
+@njit(cache=True)
+def _record_flight(lane, sample_dt, samples, events, record):
+    """Write the last flight's apex, samples and touchdown."""
+    t = lane.fl_t
+    x = lane.fl_x
+    y = lane.fl_y
+    xdot = lane.fl_xdot
+    ydot = lane.fl_ydot
+    leg_length = lane.leg_length
+    gravity = lane.gravity
+    if lane.fl_apex:
+        tau_apex = time_to_apex(ydot, gravity)
+        events, lane.n_events = push_event(
+            events, lane.n_events, record, codes.APEX, t + tau_apex, x + xdot * tau_apex,
+            apex_height(y, ydot, gravity), xdot, 0.0, leg_length, lane.theta_i, 0.0, 0.0)
+    lane.n_samples, lane.next_sample = sample_flight(
+        samples, lane.n_samples, lane.next_sample, sample_dt, lane.fl_t_end, t, x, y, xdot,
+        ydot, gravity, leg_length, lane.theta_i)
+    if lane.fl_touchdown:
+        # the first-contact conversion: the rates about the new foot
+        events, lane.n_events = push_event(
+            events, lane.n_events, record, codes.TOUCHDOWN, lane.t, lane.x, lane.y, lane.xdot,
+            lane.ydot, leg_length, lane.theta_i, lane.end_length_rate, lane.end_thetadot)
     return events
 
 
@@ -341,6 +385,7 @@ def _start_stance(lane, rtol):
         lane.step_proposal = 0.25 / math.sqrt(lane.k_over_m + gravity / leg_length)
     lane.step = lane.step_proposal
     lane.first_in_stance = True
+    lane.at_contact = True
     lane.event = -1
     lane.failure = codes.TOO_MANY_STEPS
     lane.stance_steps = 0
@@ -379,9 +424,10 @@ def _trial(lane, t_max):
 
 
 @njit(cache=True)
-def _begin_locate(lane, which, lo, hi, f_lo, resume):
+def _begin_locate(lane, which, lo, hi, f_lo, f_hi, resume):
     """Start locating a sign change of event function ``which`` in (lo, hi] of this step.
 
+    ``f_lo`` and ``f_hi`` are its values at ``lo`` and ``hi``.
     A guess from quintic Hermite interpolation is refined by Newton's method on
     true RKN steps of the trial length from the start of the step, kept inside
     the bracket; once the Newton correction is below ``TAYLOR_REACH``/ω it is
@@ -392,8 +438,8 @@ def _begin_locate(lane, which, lo, hi, f_lo, resume):
     begin = (lane.rel_x, lane.rel_y, lane.rel_xdot, lane.rel_ydot, lane.accel_x, lane.accel_y)
     finish = (lane.nx, lane.ny, lane.nvx, lane.nvy, lane.naccel_x, lane.naccel_y)
     sign_lo = f_lo < 0.0
-    tau = interpolated_root(which, lo, hi, sign_lo, lane.trial, begin, finish, lane.k_over_m,
-                            lane.leg_length, lane.gravity)
+    tau = interpolated_root(which, lo, hi, f_lo, f_hi, lane.trial, begin, finish,
+                            lane.k_over_m, lane.leg_length, lane.gravity)
     lane.loc_which = which
     lane.loc_lo = lo
     lane.loc_hi = hi
@@ -464,7 +510,7 @@ def _locate_step(lane):
 
 
 @njit(cache=True, inline="always")
-def _trial_done(lane, fsal, exponent):
+def _trial_done(lane, fsal, exponent, full_growth):
     """Accept or reject the trial step just taken; on acceptance, start testing it for events."""
     nx = lane.rs_x
     ny = lane.rs_y
@@ -497,7 +543,8 @@ def _trial_done(lane, fsal, exponent):
         naccel_y = last_y
     else:
         naccel_x, naccel_y = stance_acceleration(nx, ny, k_over_m, leg_length, gravity)
-    if error == 0.0:
+    if error < full_growth:
+        # so small that the controller would grow the step by the most it may
         factor = MAX_FACTOR
     else:
         factor = min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * error ** exponent))
@@ -520,6 +567,9 @@ def _trial_done(lane, fsal, exponent):
     rel_y = lane.rel_y
     g0, d0 = event_function(EVENT_LENGTH, rel_x, rel_y, lane.rel_xdot, lane.rel_ydot,
                             k_over_m, leg_length, gravity)
+    if lane.at_contact:
+        # l = l0 at touchdown by construction; rounding must not pick the branch below
+        g0 = 0.0
     g1, d1 = event_function(EVENT_LENGTH, nx, ny, nvx, nvy, k_over_m, leg_length, gravity)
     lane.lift_lo = 0.0
     lane.lift_hi = trial
@@ -544,7 +594,9 @@ def _begin_locate_turn(lane, resume):
     rate0, _slope = event_function(EVENT_LENGTH_RATE, lane.rel_x, lane.rel_y, lane.rel_xdot,
                                    lane.rel_ydot, lane.k_over_m, lane.leg_length,
                                    lane.gravity)
-    _begin_locate(lane, EVENT_LENGTH_RATE, 0.0, lane.trial, rate0, resume)
+    rate1, _slope = event_function(EVENT_LENGTH_RATE, lane.nx, lane.ny, lane.nvx, lane.nvy,
+                                   lane.k_over_m, lane.leg_length, lane.gravity)
+    _begin_locate(lane, EVENT_LENGTH_RATE, 0.0, lane.trial, rate0, rate1, resume)
 
 
 @njit(cache=True, inline="always")
@@ -574,18 +626,20 @@ def _begin_terminal_test(lane, pc):
         # behind the foot the angular momentum only grows (dh/dt = -g X > 0)
         crossed = (lane.rel_x < 0.0 and lane.nx < 0.0 and lane.momentum < 0.0
                    and lane.new_momentum >= 0.0)
-        which, start, resume, after = (EVENT_ANGULAR_MOMENTUM, lane.momentum,
-                                       _PC_AFTER_ANGULAR, _PC_REL_X)
+        which, start, end = EVENT_ANGULAR_MOMENTUM, lane.momentum, lane.new_momentum
+        resume, after = _PC_AFTER_ANGULAR, _PC_REL_X
     elif pc == _PC_REL_X:
         crossed = lane.rel_x >= 0.0 and lane.nx < 0.0
-        which, start, resume, after = EVENT_REL_X, lane.rel_x, _PC_AFTER_REL_X, _PC_REL_Y
+        which, start, end = EVENT_REL_X, lane.rel_x, lane.nx
+        resume, after = _PC_AFTER_REL_X, _PC_REL_Y
     else:
         crossed = lane.rel_y > 0.0 and lane.ny <= 0.0
-        which, start, resume, after = EVENT_REL_Y, lane.rel_y, _PC_AFTER_REL_Y, _PC_COMMIT
+        which, start, end = EVENT_REL_Y, lane.rel_y, lane.ny
+        resume, after = _PC_AFTER_REL_Y, _PC_COMMIT
     if not crossed:
         lane.pc = after
         return False
-    _begin_locate(lane, which, 0.0, lane.trial, start, resume)
+    _begin_locate(lane, which, 0.0, lane.trial, start, end, resume)
     return True
 
 
@@ -616,7 +670,7 @@ def _events(lane):
                 lane.pc = _PC_ANGULAR
             else:
                 _begin_locate(lane, EVENT_LENGTH, lane.lift_lo, lane.lift_hi, lane.f_lo,
-                              _PC_AFTER_LIFT)
+                              lane.f_hi, _PC_AFTER_LIFT)
                 return True
         elif pc == _PC_AFTER_LIFT:
             lane.best = lane.loc_tau
@@ -694,6 +748,7 @@ def _commit(lane):
         lane.accel_x = lane.naccel_x
         lane.accel_y = lane.naccel_y
         lane.momentum = lane.new_momentum
+    lane.at_contact = False
     rel_x = lane.rel_x
     rel_y = lane.rel_y
     length = math.sqrt(rel_x * rel_x + rel_y * rel_y)
@@ -714,7 +769,7 @@ def _commit(lane):
 
 
 @njit(cache=True)
-def _end_stance(lane, events, record):
+def _end_stance(lane):
     """Leave stance: lift off into the next flight, or end the run."""
     rel_x = lane.rel_x
     rel_y = lane.rel_y
@@ -729,13 +784,14 @@ def _end_stance(lane, events, record):
     lane.pc = _PC_FINISH
     if lane.failure != codes.NO_FAILURE:
         lane.outcome = codes.ERROR
-        return events
+        return
     if lane.event == _LIFTOFF_FOUND:
         lane.hops += 1
-        events, lane.n_events = push_event(
-            events, lane.n_events, record, codes.LIFTOFF, lane.t, lane.x, lane.y, lane.xdot,
-            lane.ydot, lane.end_length, lane.end_theta, lane.end_length_rate,
-            lane.end_thetadot)
+        lane.pending = _RECORD_LIFTOFF
+        lane.lo_length = lane.end_length
+        lane.lo_theta = lane.end_theta
+        lane.lo_length_rate = lane.end_length_rate
+        lane.lo_thetadot = lane.end_thetadot
         lane.end_length = lane.leg_length
         lane.end_theta = lane.theta_i
         lane.end_length_rate = 0.0
@@ -743,31 +799,47 @@ def _end_stance(lane, events, record):
         lane.in_stance = False
         lane.phase_limit_hit = True
         lane.pc = _PC_FLIGHT
-        return events
+        return
     if lane.event >= 0:
         lane.outcome = lane.event
-        return events
+        return
     lane.outcome = codes.SURVIVED
-    return events
 
 
 @njit(cache=True)
-def _finish(lane, sample_dt, samples, events, record):
+def _finish(lane):
     if lane.phase_limit_hit:
         lane.outcome = codes.ERROR
         lane.failure = codes.TOO_MANY_EVENTS
-    events, lane.n_events = push_event(
-        events, lane.n_events, record, codes.TERMINAL + lane.outcome, lane.t, lane.x, lane.y,
-        lane.xdot, lane.ydot, lane.end_length, lane.end_theta, lane.end_length_rate,
-        lane.end_thetadot)
-    if sample_dt > 0.0 and lane.n_samples < samples.shape[0]:
-        if lane.n_samples == 0 or samples[lane.n_samples - 1, 0] < lane.t:
-            foot = lane.x - lane.end_length * math.cos(lane.end_theta)
-            write_sample(samples, lane.n_samples, lane.t, lane.x, lane.y, lane.xdot, lane.ydot,
-                         lane.end_length, lane.end_theta, lane.end_length_rate,
-                         lane.end_thetadot, foot, 1.0 if lane.in_stance else 0.0)
-            lane.n_samples += 1
+    lane.pending = _RECORD_END
     lane.pc = _PC_DONE
+
+
+@njit(cache=True)
+def _record(lane, sample_dt, samples, events, record):
+    """Write what the last phase left to record: its events and samples."""
+    pending = lane.pending
+    lane.pending = _RECORD_NONE
+    if pending == _RECORD_FLIGHT:
+        return _record_flight(lane, sample_dt, samples, events, record)
+    if pending == _RECORD_LIFTOFF:
+        events, lane.n_events = push_event(
+            events, lane.n_events, record, codes.LIFTOFF, lane.t, lane.x, lane.y, lane.xdot,
+            lane.ydot, lane.lo_length, lane.lo_theta, lane.lo_length_rate, lane.lo_thetadot)
+        return events
+    if pending == _RECORD_END:
+        events, lane.n_events = push_event(
+            events, lane.n_events, record, codes.TERMINAL + lane.outcome, lane.t, lane.x,
+            lane.y, lane.xdot, lane.ydot, lane.end_length, lane.end_theta,
+            lane.end_length_rate, lane.end_thetadot)
+        if sample_dt > 0.0 and lane.n_samples < samples.shape[0]:
+            if lane.n_samples == 0 or samples[lane.n_samples - 1, 0] < lane.t:
+                foot = lane.x - lane.end_length * math.cos(lane.end_theta)
+                write_sample(samples, lane.n_samples, lane.t, lane.x, lane.y, lane.xdot,
+                             lane.ydot, lane.end_length, lane.end_theta,
+                             lane.end_length_rate, lane.end_thetadot, foot,
+                             1.0 if lane.in_stance else 0.0)
+                lane.n_samples += 1
     return events
 
 
@@ -777,23 +849,27 @@ _ENDED = 2
 
 
 @njit(cache=True)
-def _advance(lane, method, t_max, rtol, sampling):
-    """Run a lane's logic until it wants an RKN step, reaches a phase that records, or ends.
+def _advance(lane, method, t_max, max_hops, rtol, recording, sampling):
+    """Run a lane's logic until it wants an RKN step, has something to record, or ends.
 
-    The per-step work runs here and touches no array (each array handed to a
-    compiled call costs reference counting, which would dominate a step). The
-    phases that write events or samples, a few per hop, are left to
-    :func:`_advance_io`; with ``sampling`` each accepted step stops there too.
-    Returns ``_WANTS_STEP`` (the ``rq_*`` fields say which), ``_WANTS_IO`` or
-    ``_ENDED``.
+    Touches no array: each array handed to a compiled call costs reference
+    counting, which would dominate a step. With ``recording`` the lane stops
+    after each phase that leaves events or samples to write (a few per hop),
+    and with ``sampling`` also before committing each accepted step, for the
+    caller to write them. Returns ``_WANTS_STEP`` (the ``rq_*`` fields say
+    which), ``_WANTS_IO`` or ``_ENDED``.
     """
     while True:
+        if recording and lane.pending != _RECORD_NONE:
+            return _WANTS_IO
         pc = lane.pc
         if pc == _PC_TRIAL:
             if _trial(lane, t_max):
                 return _WANTS_STEP
         elif pc == _PC_TRIAL_DONE:
-            _trial_done(lane, rkn_is_fsal(method), -1.0 / (rkn_embedded_order(method) + 1.0))
+            order = rkn_embedded_order(method)
+            _trial_done(lane, rkn_is_fsal(method), -1.0 / (order + 1.0),
+                        _FULL_GROWTH_86 if method == codes.METHOD_RKN86 else _FULL_GROWTH_1210)
             if lane.pc == _PC_LOCATE or _events(lane):
                 return _WANTS_STEP
         elif pc == _PC_LOCATE:
@@ -803,30 +879,21 @@ def _advance(lane, method, t_max, rtol, sampling):
             if sampling:
                 return _WANTS_IO
             _commit(lane)
-        elif pc == _PC_START or pc == _PC_FLIGHT or pc == _PC_END_STANCE or pc == _PC_FINISH:
-            return _WANTS_IO
+        elif pc == _PC_START:
+            lane.pc = _PC_FLIGHT
+        elif pc == _PC_FLIGHT:
+            _flight(lane, t_max, max_hops)
+            if lane.pc == _PC_FLIGHT:
+                _start_stance(lane, rtol)
+        elif pc == _PC_END_STANCE:
+            _end_stance(lane)
+        elif pc == _PC_FINISH:
+            _finish(lane)
         elif pc == _PC_DONE:
             return _ENDED
         elif _events(lane):
             # one of the event tests resumes here after a located root
             return _WANTS_STEP
-
-
-@njit(cache=True)
-def _advance_io(lane, t_max, max_hops, rtol, sample_dt, samples, events, record):
-    """Run the phases that record: flight, leaving stance, the end of the run."""
-    pc = lane.pc
-    if pc == _PC_START:
-        lane.pc = _PC_FLIGHT
-    elif pc == _PC_FLIGHT:
-        events = _flight(lane, t_max, max_hops, sample_dt, samples, events, record)
-        if lane.pc == _PC_FLIGHT:
-            _start_stance(lane, rtol)
-    elif pc == _PC_END_STANCE:
-        events = _end_stance(lane, events, record)
-    elif pc == _PC_FINISH:
-        events = _finish(lane, sample_dt, samples, events, record)
-    return events
 
 
 @njit(cache=True, inline="always")
@@ -855,6 +922,11 @@ def _scatter(lane, result, stage_x, stage_y, last, column):
     lane.rs_err_ydot = result[7, column]
     lane.rs_last_x = stage_x[last, column]
     lane.rs_last_y = stage_y[last, column]
+
+
+@njit(cache=True)
+def _write_summary(lane, out):
+    out[lane.point, :] = _summary_of(lane)
 
 
 @njit(cache=True)
@@ -916,21 +988,23 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
     request, stage_x, stage_y, sum_x, sum_y, result = _workspace(1)
     last = rkn_stages(method) - 1
     sampling = sample_dt > 0.0
-    status = _advance(lane, method, t_max, rtol, sampling)
-    while status != _ENDED:
+    recording = sampling or record_events
+    status = _advance(lane, method, t_max, max_hops, rtol, recording, sampling)
+    while True:
         if status == _WANTS_STEP:
             _gather(lane, request, 0)
             rkn_step_lanes(method, request, 1, stage_x, stage_y, sum_x, sum_y, result)
             _scatter(lane, result, stage_x, stage_y, last, 0)
-        elif lane.pc == _PC_COMMIT:
+        elif lane.pending != _RECORD_NONE:
+            events = _record(lane, sample_dt, samples, events, record_events)
+        elif status == _WANTS_IO:
             segment = lane.best if lane.event >= 0 else lane.trial
             _sample_stance(lane, method, segment, sample_dt, samples, request, stage_x,
                            stage_y, sum_x, sum_y, result)
             _commit(lane)
         else:
-            events = _advance_io(lane, t_max, max_hops, rtol, sample_dt, samples, events,
-                                 record_events)
-        status = _advance(lane, method, t_max, rtol, sampling)
+            break
+        status = _advance(lane, method, t_max, max_hops, rtol, recording, sampling)
     return _summary_of(lane), events[:lane.n_events].copy(), lane.n_samples
 
 
@@ -961,8 +1035,6 @@ def run_adaptive_batch(points, t_max, max_hops, rtol, method, out, width):
     order = np.empty(width, np.int64)
     request, stage_x, stage_y, sum_x, sum_y, result = _workspace(width)
     last = rkn_stages(method) - 1
-    no_samples = np.empty((0, codes.N_SAMPLE_COLUMNS))
-    no_events = np.empty((0, codes.N_EVENT_COLUMNS))
     for slot in range(width):
         order[slot] = slot
         lanes[slot].pc = _PC_DONE
@@ -984,18 +1056,14 @@ def run_adaptive_batch(points, t_max, max_hops, rtol, method, out, width):
         first = False
         for k in range(active - 1, -1, -1):
             lane = lanes[order[k]]
-            status = _advance(lane, method, t_max, rtol, False)
+            status = _advance(lane, method, t_max, max_hops, rtol, False, False)
             while status != _WANTS_STEP:
-                if status == _WANTS_IO:
-                    _advance_io(lane, t_max, max_hops, rtol, 0.0, no_samples, no_events,
-                                False)
-                else:
-                    if lane.point >= 0:
-                        out[lane.point, :] = _summary_of(lane)
-                    loaded, next_point = _refill(lane, points, next_point, out)
-                    if not loaded:
-                        break
-                status = _advance(lane, method, t_max, rtol, False)
+                if lane.point >= 0:
+                    _write_summary(lane, out)
+                loaded, next_point = _refill(lane, points, next_point, out)
+                if not loaded:
+                    break
+                status = _advance(lane, method, t_max, max_hops, rtol, False, False)
             if status != _WANTS_STEP:
                 active -= 1
                 order[k] = order[active]

@@ -168,15 +168,26 @@ def _quintic_state(s, span, start, end):
 
 
 @njit(cache=True)
-def interpolated_root(which, lo, hi, sign_lo, span, start, end, k_over_m, leg_length,
-                       gravity):
-    """Root in [lo, hi] (seconds into the step) of an event function along the interpolant."""
+def interpolated_root(which, lo, hi, f_lo, f_hi, span, start, end, k_over_m, leg_length,
+                      gravity):
+    """Root in [lo, hi] (seconds into the step) of an event function along the interpolant.
+
+    ``f_lo`` and ``f_hi`` are the function's values at the ends, of opposite
+    signs; Newton's method on the interpolant starts from their secant root.
+    """
+    sign_lo = f_lo < 0.0
     a = lo / span
     b = hi / span
     s = 0.5 * (a + b)
+    if f_lo != f_hi:
+        secant = a + (b - a) * (f_lo / (f_lo - f_hi))
+        if a < secant < b:
+            s = secant
     for _ in range(16):
         px, py, vx, vy = _quintic_state(s, span, start, end)
         value, slope = event_function(which, px, py, vx, vy, k_over_m, leg_length, gravity)
+        if value == 0.0:
+            return s * span
         if (value < 0.0) == sign_lo:
             a = s
         else:
