@@ -4,12 +4,15 @@ import ast
 import math
 from pathlib import Path
 
+import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 import pogo
 import pogo.core
-from pogo.core import codes, point_is_valid
+from pogo.core import codes, kernelgen, point_is_valid
+from pogo.core import rkn_kernels as kernels
 from pogo.result import EventKind, Outcome
 
 ALLOWED_CORE_IMPORTS = {"math", "json", "importlib", "numpy", "numba", "pogo.core"}
@@ -66,3 +69,39 @@ def test_kernel_validity_agrees_with_the_python_checks(k, length, mass, gravity,
 def test_start_exactly_on_the_ground_is_valid():
     theta = 2.0
     assert point_is_valid(200.0, 0.5, 0.3, 9.81, 0.0, 1.0, 0.5 * math.sin(theta), -1.0, theta)
+
+
+def test_generated_rkn_kernels_are_up_to_date():
+    assert kernelgen.target().read_text(encoding="utf-8") == kernelgen.source(), (
+        "run `python -m pogo.core.kernelgen` to rewrite pogo/core/rkn_kernels.py")
+
+
+@pytest.mark.parametrize("suffix", ["86", "1210"])
+def test_wide_and_narrow_rkn_kernels_give_the_same_bits(suffix):
+    rng = np.random.default_rng(7)
+    lanes = kernels.LANES
+    theta = rng.uniform(0.3, 2.8, lanes)
+    leg_length = rng.uniform(0.05, 1.0, lanes)
+    squeeze = rng.uniform(0.3, 1.0, lanes)
+    rows = {
+        kernels.ROW_X: leg_length * squeeze * np.cos(theta),
+        kernels.ROW_Y: leg_length * squeeze * np.sin(theta),
+        kernels.ROW_XDOT: rng.uniform(-6, 6, lanes),
+        kernels.ROW_YDOT: rng.uniform(-4, 4, lanes),
+        kernels.ROW_ACCEL_X: rng.uniform(-500, 500, lanes),
+        kernels.ROW_ACCEL_Y: rng.uniform(-500, 500, lanes),
+        kernels.ROW_STEP: rng.uniform(1e-6, 0.05, lanes),
+        kernels.ROW_K_OVER_M: rng.uniform(10, 5000, lanes),
+        kernels.ROW_LEG_LENGTH: leg_length,
+        kernels.ROW_GRAVITY: np.full(lanes, 9.81),
+    }
+    wide = np.zeros(kernels.ROWS * lanes)
+    for row, values in rows.items():
+        wide[row * lanes:(row + 1) * lanes] = values
+    narrow = wide.copy()
+    getattr(kernels, f"step_all_{suffix}")(wide)
+    step_one = getattr(kernels, f"step_one_{suffix}")
+    for column in range(lanes):
+        step_one(narrow, column)
+    assert np.array_equal(wide, narrow)
+    assert np.all(np.isfinite(wide))

@@ -25,7 +25,7 @@ number of runs (lanes) in flight and advances them in lockstep: each lane is
 a small state machine (the record :data:`LANE`) that runs its scalar logic
 (flight, step control, event tests) until it needs its next RKN step, and
 then all lanes' steps are taken in one call of
-:func:`~pogo.core.integrators.rkn_step_lanes`. A single run is the same
+:mod:`~pogo.core.rkn_kernels`. A single run is the same
 machine with one lane, so a batch and a single run compute the same numbers.
 
 References
@@ -61,24 +61,34 @@ from pogo.core.hybrid import (
     taylor_finish,
     write_sample,
 )
-from pogo.core.integrators import (
-    MAX_STAGES,
-    REQUEST_ROWS,
-    RESULT_ROWS,
-    RQ_ACCEL_X,
-    RQ_ACCEL_Y,
-    RQ_GRAVITY,
-    RQ_K_OVER_M,
-    RQ_LENGTH,
-    RQ_STEP,
-    RQ_X,
-    RQ_XDOT,
-    RQ_Y,
-    RQ_YDOT,
-    rkn_embedded_order,
-    rkn_is_fsal,
-    rkn_stages,
-    rkn_step_lanes,
+from pogo.core.integrators import rkn_embedded_order, rkn_is_fsal
+from pogo.core.rkn_kernels import (
+    LANES,
+    ROW_ACCEL_X,
+    ROW_ACCEL_Y,
+    ROW_ERR_X,
+    ROW_ERR_XDOT,
+    ROW_ERR_Y,
+    ROW_ERR_YDOT,
+    ROW_GRAVITY,
+    ROW_K_OVER_M,
+    ROW_LAST_X,
+    ROW_LAST_Y,
+    ROW_LEG_LENGTH,
+    ROW_NEW_X,
+    ROW_NEW_XDOT,
+    ROW_NEW_Y,
+    ROW_NEW_YDOT,
+    ROW_STEP,
+    ROW_X,
+    ROW_XDOT,
+    ROW_Y,
+    ROW_YDOT,
+    ROWS,
+    step_all_86,
+    step_all_1210,
+    step_one_86,
+    step_one_1210,
 )
 from pogo.core.tableaus import TABLEAUS
 
@@ -92,8 +102,8 @@ MIN_FACTOR = 0.2
 MAX_FACTOR = 5.0
 # Newton corrections below this many radians of the oscillation are finished by Taylor.
 TAYLOR_REACH = 1e-4
-# Lanes a batch keeps in flight: enough to fill the vector units and hide latency.
-BATCH_LANES = 32
+# With this many lanes left or fewer, stepping them one by one beats the full width.
+NARROW_LANES = 8
 
 
 
@@ -697,32 +707,25 @@ def _events(lane):
 
 
 @njit(cache=True)
-def _sample_stance(lane, method, segment, sample_dt, samples, one_request, one_stage_x,
-                   one_stage_y, one_sum_x, one_sum_y, one_out):
-    """Write the grid samples inside this step, each an exact RKN step from its start."""
+def _sample_stance(lane, method, segment, sample_dt, samples, buffer):
+    """Write the grid samples inside this step, each an exact RKN step from its start.
+
+    Uses column 0 of ``buffer``, which holds no pending request at this point.
+    """
     if sample_dt <= 0.0:
         return
     t = lane.t
-    one_request[RQ_X, 0] = lane.rel_x
-    one_request[RQ_Y, 0] = lane.rel_y
-    one_request[RQ_XDOT, 0] = lane.rel_xdot
-    one_request[RQ_YDOT, 0] = lane.rel_ydot
-    one_request[RQ_ACCEL_X, 0] = lane.accel_x
-    one_request[RQ_ACCEL_Y, 0] = lane.accel_y
-    one_request[RQ_K_OVER_M, 0] = lane.k_over_m
-    one_request[RQ_LENGTH, 0] = lane.leg_length
-    one_request[RQ_GRAVITY, 0] = lane.gravity
     while lane.n_samples < samples.shape[0]:
         ts = lane.next_sample * sample_dt
         if ts > t + segment:
             break
-        one_request[RQ_STEP, 0] = ts - t
-        rkn_step_lanes(method, one_request, 1, one_stage_x, one_stage_y, one_sum_x, one_sum_y,
-                       one_out)
-        sx = one_out[0, 0]
-        sy = one_out[1, 0]
-        svx = one_out[2, 0]
-        svy = one_out[3, 0]
+        _request(lane, ts - t)
+        _gather(lane, buffer, 0)
+        _step(method, buffer, 1)
+        sx = buffer[ROW_NEW_X * LANES]
+        sy = buffer[ROW_NEW_Y * LANES]
+        svx = buffer[ROW_NEW_XDOT * LANES]
+        svy = buffer[ROW_NEW_YDOT * LANES]
         sl, sth, slr, sthd = polar_from_relative(sx, sy, svx, svy)
         write_sample(samples, lane.n_samples, ts, lane.foot_x + sx, sy, svx, svy, sl, sth, slr,
                      sthd, lane.foot_x, 1.0)
@@ -897,31 +900,63 @@ def _advance(lane, method, t_max, max_hops, rtol, recording, sampling):
 
 
 @njit(cache=True, inline="always")
-def _gather(lane, request, column):
-    request[RQ_X, column] = lane.rq_x
-    request[RQ_Y, column] = lane.rq_y
-    request[RQ_XDOT, column] = lane.rq_xdot
-    request[RQ_YDOT, column] = lane.rq_ydot
-    request[RQ_ACCEL_X, column] = lane.rq_accel_x
-    request[RQ_ACCEL_Y, column] = lane.rq_accel_y
-    request[RQ_STEP, column] = lane.rq_step
-    request[RQ_K_OVER_M, column] = lane.k_over_m
-    request[RQ_LENGTH, column] = lane.leg_length
-    request[RQ_GRAVITY, column] = lane.gravity
+def _gather(lane, buffer, column):
+    buffer[ROW_X * LANES + column] = lane.rq_x
+    buffer[ROW_Y * LANES + column] = lane.rq_y
+    buffer[ROW_XDOT * LANES + column] = lane.rq_xdot
+    buffer[ROW_YDOT * LANES + column] = lane.rq_ydot
+    buffer[ROW_ACCEL_X * LANES + column] = lane.rq_accel_x
+    buffer[ROW_ACCEL_Y * LANES + column] = lane.rq_accel_y
+    buffer[ROW_STEP * LANES + column] = lane.rq_step
+    buffer[ROW_K_OVER_M * LANES + column] = lane.k_over_m
+    buffer[ROW_LEG_LENGTH * LANES + column] = lane.leg_length
+    buffer[ROW_GRAVITY * LANES + column] = lane.gravity
 
 
 @njit(cache=True, inline="always")
-def _scatter(lane, result, stage_x, stage_y, last, column):
-    lane.rs_x = result[0, column]
-    lane.rs_y = result[1, column]
-    lane.rs_xdot = result[2, column]
-    lane.rs_ydot = result[3, column]
-    lane.rs_err_x = result[4, column]
-    lane.rs_err_y = result[5, column]
-    lane.rs_err_xdot = result[6, column]
-    lane.rs_err_ydot = result[7, column]
-    lane.rs_last_x = stage_x[last, column]
-    lane.rs_last_y = stage_y[last, column]
+def _scatter(lane, buffer, column):
+    lane.rs_x = buffer[ROW_NEW_X * LANES + column]
+    lane.rs_y = buffer[ROW_NEW_Y * LANES + column]
+    lane.rs_xdot = buffer[ROW_NEW_XDOT * LANES + column]
+    lane.rs_ydot = buffer[ROW_NEW_YDOT * LANES + column]
+    lane.rs_err_x = buffer[ROW_ERR_X * LANES + column]
+    lane.rs_err_y = buffer[ROW_ERR_Y * LANES + column]
+    lane.rs_err_xdot = buffer[ROW_ERR_XDOT * LANES + column]
+    lane.rs_err_ydot = buffer[ROW_ERR_YDOT * LANES + column]
+    lane.rs_last_x = buffer[ROW_LAST_X * LANES + column]
+    lane.rs_last_y = buffer[ROW_LAST_Y * LANES + column]
+
+
+@njit(cache=True)
+def _step(method, buffer, active):
+    """Take the steps asked for in the first ``active`` columns of the lane buffer.
+
+    The wide and narrow kernels share one body, so a lane's step does not
+    depend on which of them takes it; idle columns of a wide call hold finite
+    leftovers and are ignored.
+    """
+    if active > NARROW_LANES:
+        if method == codes.METHOD_RKN86:
+            step_all_86(buffer)
+        else:
+            step_all_1210(buffer)
+        return
+    for column in range(active):
+        if method == codes.METHOD_RKN86:
+            step_one_86(buffer, column)
+        else:
+            step_one_1210(buffer, column)
+
+
+@njit(cache=True)
+def _new_buffer():
+    """A lane buffer whose columns all hold a harmless stance (unit leg, at rest)."""
+    buffer = np.zeros(ROWS * LANES)
+    for column in range(LANES):
+        buffer[ROW_Y * LANES + column] = 1.0
+        buffer[ROW_LEG_LENGTH * LANES + column] = 1.0
+        buffer[ROW_K_OVER_M * LANES + column] = 1.0
+    return buffer
 
 
 @njit(cache=True)
@@ -935,13 +970,6 @@ def _summary_of(lane):
                        lane.x - lane.x0, lane.max_energy_error, lane.accepted, lane.rejected,
                        lane.x, lane.y, lane.xdot, lane.ydot, lane.end_length, lane.end_theta,
                        lane.end_length_rate, lane.end_thetadot)
-
-
-@njit(cache=True)
-def _workspace(lanes):
-    return (np.empty((REQUEST_ROWS, lanes)), np.empty((MAX_STAGES, lanes)),
-            np.empty((MAX_STAGES, lanes)), np.empty(lanes), np.empty(lanes),
-            np.empty((RESULT_ROWS, lanes)))
 
 
 @njit(cache=True)
@@ -985,22 +1013,20 @@ def run_adaptive(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, the
     lane = lanes[0]
     _load(lane, 0, stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, theta_i)
     events = np.empty((64 if record_events else 0, codes.N_EVENT_COLUMNS))
-    request, stage_x, stage_y, sum_x, sum_y, result = _workspace(1)
-    last = rkn_stages(method) - 1
+    buffer = _new_buffer()
     sampling = sample_dt > 0.0
     recording = sampling or record_events
     status = _advance(lane, method, t_max, max_hops, rtol, recording, sampling)
     while True:
         if status == _WANTS_STEP:
-            _gather(lane, request, 0)
-            rkn_step_lanes(method, request, 1, stage_x, stage_y, sum_x, sum_y, result)
-            _scatter(lane, result, stage_x, stage_y, last, 0)
+            _gather(lane, buffer, 0)
+            _step(method, buffer, 1)
+            _scatter(lane, buffer, 0)
         elif lane.pending != _RECORD_NONE:
             events = _record(lane, sample_dt, samples, events, record_events)
         elif status == _WANTS_IO:
             segment = lane.best if lane.event >= 0 else lane.trial
-            _sample_stance(lane, method, segment, sample_dt, samples, request, stage_x,
-                           stage_y, sum_x, sum_y, result)
+            _sample_stance(lane, method, segment, sample_dt, samples, buffer)
             _commit(lane)
         else:
             break
@@ -1024,23 +1050,22 @@ def _refill(lane, points, next_point, out):
 
 
 @njit(cache=True)
-def run_adaptive_batch(points, t_max, max_hops, rtol, method, out, width):
-    """Run every row of ``points`` as :func:`run_adaptive` would, ``width`` runs in lockstep.
+def run_adaptive_batch(points, t_max, max_hops, rtol, method, out):
+    """Run every row of ``points`` as :func:`run_adaptive` would, ``LANES`` runs in lockstep.
 
     Rows are ``(k, l0, m, g, x, ẋ, y, ẏ, θ_I)`` in SI units; summaries go to
     the rows of ``out``, an invalid start getting outcome ``codes.INVALID``
     and NaN elsewhere. Each row equals the single run bit for bit.
     """
-    lanes = np.zeros(width, LANE)
-    order = np.empty(width, np.int64)
-    request, stage_x, stage_y, sum_x, sum_y, result = _workspace(width)
-    last = rkn_stages(method) - 1
-    for slot in range(width):
+    lanes = np.zeros(LANES, LANE)
+    order = np.empty(LANES, np.int64)
+    buffer = _new_buffer()
+    for slot in range(LANES):
         order[slot] = slot
         lanes[slot].pc = _PC_DONE
         lanes[slot].point = -1
     next_point = 0
-    active = width
+    active = LANES
     first = True
     # Each tick takes one RKN step for every lane in flight, then serves the
     # lanes from the last: a lane whose run ends takes the next point at once;
@@ -1049,10 +1074,10 @@ def run_adaptive_batch(points, t_max, max_hops, rtol, method, out, width):
     while active > 0:
         if not first:
             for k in range(active):
-                _gather(lanes[order[k]], request, k)
-            rkn_step_lanes(method, request, active, stage_x, stage_y, sum_x, sum_y, result)
+                _gather(lanes[order[k]], buffer, k)
+            _step(method, buffer, active)
             for k in range(active):
-                _scatter(lanes[order[k]], result, stage_x, stage_y, last, k)
+                _scatter(lanes[order[k]], buffer, k)
         first = False
         for k in range(active - 1, -1, -1):
             lane = lanes[order[k]]

@@ -4,7 +4,7 @@ import numpy as np
 from numba import njit
 
 from pogo.core import codes
-from pogo.core.adaptive import BATCH_LANES, run_adaptive_batch
+from pogo.core.adaptive import run_adaptive_batch
 from pogo.core.hybrid import point_is_valid, run_fixed_step
 
 
@@ -29,7 +29,7 @@ def run_batch(points, t_max, max_hops, method, rtol, dt, out):
     is computed exactly as a single run would compute it.
     """
     if method != codes.METHOD_EULER and method != codes.METHOD_RK4:
-        run_adaptive_batch(points, t_max, max_hops, rtol, method, out, BATCH_LANES)
+        run_adaptive_batch(points, t_max, max_hops, rtol, method, out)
         return
     no_samples = np.empty((0, codes.N_SAMPLE_COLUMNS))
     for i in range(points.shape[0]):
