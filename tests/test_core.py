@@ -2,6 +2,7 @@
 
 import ast
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ from hypothesis import strategies as st
 
 import pogo
 import pogo.core
-from pogo.core import codes, kernelgen, point_is_valid
+from pogo.core import codes, point_is_valid
 from pogo.core import rkn_kernels as kernels
 from pogo.result import EventKind, Outcome
 
@@ -72,8 +73,13 @@ def test_start_exactly_on_the_ground_is_valid():
 
 
 def test_generated_rkn_kernels_are_up_to_date():
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tools"))
+    try:
+        import kernelgen
+    finally:
+        sys.path.pop(0)
     assert kernelgen.target().read_text(encoding="utf-8") == kernelgen.source(), (
-        "run `python -m pogo.core.kernelgen` to rewrite pogo/core/rkn_kernels.py")
+        "run `python tools/kernelgen.py` to rewrite src/pogo/core/rkn_kernels.py")
 
 
 @pytest.mark.parametrize("suffix", ["86", "1210"])

@@ -66,11 +66,10 @@ from pogo.core.rkn_kernels import (
     LANES,
     ROW_ACCEL_X,
     ROW_ACCEL_Y,
-    ROW_ERR_X,
-    ROW_ERR_XDOT,
-    ROW_ERR_Y,
-    ROW_ERR_YDOT,
+    ROW_ERROR,
     ROW_GRAVITY,
+    ROW_INV_POS_SCALE,
+    ROW_INV_VEL_SCALE,
     ROW_K_OVER_M,
     ROW_LAST_X,
     ROW_LAST_Y,
@@ -79,6 +78,8 @@ from pogo.core.rkn_kernels import (
     ROW_NEW_XDOT,
     ROW_NEW_Y,
     ROW_NEW_YDOT,
+    ROW_OMEGA,
+    ROW_SPECIFIC_ENERGY,
     ROW_STEP,
     ROW_X,
     ROW_XDOT,
@@ -153,16 +154,18 @@ LANE = np.dtype([
     ("accepted", _I8), ("rejected", _I8), ("step_proposal", _F8), ("end_length", _F8),
     ("end_theta", _F8), ("end_length_rate", _F8), ("end_thetadot", _F8), ("at_start", _B1),
     ("in_stance", _B1), ("phase_limit_hit", _B1), ("energy0", _F8),
-    ("max_energy_error", _F8), ("n_events", _I8), ("n_samples", _I8), ("next_sample", _I8),
+    ("max_energy_error", _F8), ("specific_energy0", _F8), ("n_events", _I8),
+    ("n_samples", _I8), ("next_sample", _I8),
     # what the last phase has left to record (_RECORD_*), and what it needs
     ("pending", _I8), ("fl_t", _F8), ("fl_x", _F8), ("fl_y", _F8), ("fl_xdot", _F8),
     ("fl_ydot", _F8), ("fl_t_end", _F8), ("fl_apex", _B1), ("fl_touchdown", _B1),
     ("lo_length", _F8), ("lo_theta", _F8), ("lo_length_rate", _F8), ("lo_thetadot", _F8),
     # the stance
     ("foot_x", _F8), ("rel_x", _F8), ("rel_y", _F8), ("rel_xdot", _F8), ("rel_ydot", _F8),
-    ("momentum", _F8), ("pos_scale", _F8), ("vel_scale", _F8), ("accel_x", _F8),
+    ("momentum", _F8), ("inv_pos_scale", _F8), ("inv_vel_scale", _F8), ("accel_x", _F8),
     ("accel_y", _F8), ("step", _F8), ("first_in_stance", _B1), ("at_contact", _B1), ("event", _I8),
     ("stance_steps", _I8), ("trial", _F8), ("clamped", _B1), ("omega", _F8),
+    ("omega_now", _F8),
     # the accepted step
     ("nx", _F8), ("ny", _F8), ("nvx", _F8), ("nvy", _F8), ("naccel_x", _F8),
     ("naccel_y", _F8), ("factor", _F8), ("new_momentum", _F8), ("best", _F8),
@@ -176,9 +179,8 @@ LANE = np.dtype([
     ("rq_x", _F8), ("rq_y", _F8), ("rq_xdot", _F8), ("rq_ydot", _F8), ("rq_accel_x", _F8),
     ("rq_accel_y", _F8), ("rq_step", _F8),
     # the step it got: new position and velocity, error estimates, last stage
-    ("rs_x", _F8), ("rs_y", _F8), ("rs_xdot", _F8), ("rs_ydot", _F8), ("rs_err_x", _F8),
-    ("rs_err_y", _F8), ("rs_err_xdot", _F8), ("rs_err_ydot", _F8), ("rs_last_x", _F8),
-    ("rs_last_y", _F8),
+    ("rs_x", _F8), ("rs_y", _F8), ("rs_xdot", _F8), ("rs_ydot", _F8), ("rs_last_x", _F8),
+    ("rs_last_y", _F8), ("rs_error", _F8), ("rs_omega", _F8), ("rs_specific_energy", _F8),
 ])
 """State of one run in flight: the point, the run so far, and where it resumes."""
 
@@ -221,6 +223,7 @@ def _load(lane, point, stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot
     lane.energy0 = mechanical_energy(mass, stiffness, leg_length, gravity, y0, xdot0, ydot0,
                                      leg_length)
     lane.max_energy_error = 0.0
+    lane.specific_energy0 = 0.5 * (xdot0 * xdot0 + ydot0 * ydot0) + gravity * y0
     lane.pending = _RECORD_NONE
     lane.n_events = 0
     lane.n_samples = 0
@@ -379,6 +382,17 @@ def _record_flight(lane, sample_dt, samples, events, record):
     return events
 
 
+@njit(cache=True, inline="always")
+def _local_frequency(rel_x, rel_y, momentum, k_over_m, gravity):
+    """Rate (rad/s) of the fastest local motion in stance: spring, rotation, gravity.
+
+    The wide RKN kernels compute the same at the end of each step.
+    """
+    inverse = 1.0 / math.sqrt(rel_x * rel_x + rel_y * rel_y)
+    thetadot = momentum * inverse * inverse
+    return math.sqrt(k_over_m + 3.0 * thetadot * thetadot + gravity * inverse)
+
+
 @njit(cache=True)
 def _start_stance(lane, rtol):
     rel_xdot = lane.rel_xdot
@@ -387,13 +401,16 @@ def _start_stance(lane, rtol):
     leg_length = lane.leg_length
     speed_ref = max(math.sqrt(rel_xdot * rel_xdot + rel_ydot * rel_ydot),
                     math.sqrt(gravity * leg_length))
-    lane.pos_scale = rtol * leg_length
-    lane.vel_scale = rtol * speed_ref
+    # the local error bound, taken as reciprocals by the kernels
+    lane.inv_pos_scale = 1.0 / (rtol * leg_length)
+    lane.inv_vel_scale = 1.0 / (rtol * speed_ref)
     lane.accel_x, lane.accel_y = stance_acceleration(lane.rel_x, lane.rel_y, lane.k_over_m,
                                                      leg_length, gravity)
     if lane.step_proposal <= 0.0:
         lane.step_proposal = 0.25 / math.sqrt(lane.k_over_m + gravity / leg_length)
     lane.step = lane.step_proposal
+    lane.omega_now = _local_frequency(lane.rel_x, lane.rel_y, lane.momentum, lane.k_over_m,
+                                      gravity)
     lane.first_in_stance = True
     lane.at_contact = True
     lane.event = -1
@@ -409,13 +426,8 @@ def _trial(lane, t_max):
         lane.pc = _PC_END_STANCE
         return False
     lane.stance_steps += 1
-    rel_x = lane.rel_x
-    rel_y = lane.rel_y
     t = lane.t
-    length_sq = rel_x * rel_x + rel_y * rel_y
-    thetadot = lane.momentum / length_sq
-    omega_eff = math.sqrt(lane.k_over_m + 3.0 * thetadot * thetadot
-                          + lane.gravity / math.sqrt(length_sq))
+    omega_eff = lane.omega_now
     trial = min(lane.step, STEP_PHASE_CAP / omega_eff)
     clamped = False
     if t + trial >= t_max:
@@ -520,27 +532,28 @@ def _locate_step(lane):
 
 
 @njit(cache=True, inline="always")
+def _power(error, exponent):
+    """``error ** exponent`` in single precision: ample for choosing a step, and cheaper."""
+    return float(np.float32(error) ** np.float32(exponent))
+
+
+@njit(cache=True, inline="always")
 def _trial_done(lane, fsal, exponent, full_growth):
     """Accept or reject the trial step just taken; on acceptance, start testing it for events."""
     nx = lane.rs_x
     ny = lane.rs_y
     nvx = lane.rs_xdot
     nvy = lane.rs_ydot
-    ex = lane.rs_err_x
-    ey = lane.rs_err_y
-    evx = lane.rs_err_xdot
-    evy = lane.rs_err_ydot
     last_x = lane.rs_last_x
     last_y = lane.rs_last_y
-    error = max(max(abs(ex), abs(ey)) / lane.pos_scale,
-                max(abs(evx), abs(evy)) / lane.vel_scale)
+    error = lane.rs_error
     if not math.isfinite(error):
         error = 1e10
     trial = lane.trial
     if error > 1.0:
         lane.failure = codes.TOO_MANY_STEPS
         lane.rejected += 1
-        lane.step = trial * max(MIN_FACTOR, SAFETY * error ** exponent)
+        lane.step = trial * max(MIN_FACTOR, SAFETY * _power(error, exponent))
         lane.pc = _PC_TRIAL
         return
     lane.accepted += 1
@@ -557,7 +570,7 @@ def _trial_done(lane, fsal, exponent, full_growth):
         # so small that the controller would grow the step by the most it may
         factor = MAX_FACTOR
     else:
-        factor = min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * error ** exponent))
+        factor = min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * _power(error, exponent)))
     lane.factor = factor
     lane.new_momentum = nx * nvy - ny * nvx
     if lane.first_in_stance:
@@ -596,6 +609,9 @@ def _trial_done(lane, fsal, exponent, full_growth):
     elif g0 < 0.0 and d0 > 0.0 and d1 < 0.0:
         # l peaks inside the step: a grazing liftoff if the peak reaches l0
         _begin_locate_turn(lane, _PC_AFTER_PEAK)
+    elif not (lane.nx < 0.0 or lane.ny <= 0.0):
+        # the usual step: none of the terminal tests below can fire
+        lane.pc = _PC_COMMIT
 
 
 @njit(cache=True, inline="always")
@@ -751,11 +767,15 @@ def _commit(lane):
         lane.accel_x = lane.naccel_x
         lane.accel_y = lane.naccel_y
         lane.momentum = lane.new_momentum
+        lane.omega_now = lane.rs_omega
+        err = abs(lane.rs_specific_energy - lane.specific_energy0) / abs(lane.specific_energy0)
+        lane.max_energy_error = max(lane.max_energy_error, err)
     lane.at_contact = False
     rel_x = lane.rel_x
     rel_y = lane.rel_y
-    length = math.sqrt(rel_x * rel_x + rel_y * rel_y)
-    _track_energy(lane, rel_y, lane.rel_xdot, lane.rel_ydot, length)
+    if lane.event >= 0:
+        length = math.sqrt(rel_x * rel_x + rel_y * rel_y)
+        _track_energy(lane, rel_y, lane.rel_xdot, lane.rel_ydot, length)
     if not (math.isfinite(rel_x) and math.isfinite(rel_y)):
         lane.failure = codes.NON_FINITE_STATE
         lane.pc = _PC_END_STANCE
@@ -911,6 +931,8 @@ def _gather(lane, buffer, column):
     buffer[ROW_K_OVER_M * LANES + column] = lane.k_over_m
     buffer[ROW_LEG_LENGTH * LANES + column] = lane.leg_length
     buffer[ROW_GRAVITY * LANES + column] = lane.gravity
+    buffer[ROW_INV_POS_SCALE * LANES + column] = lane.inv_pos_scale
+    buffer[ROW_INV_VEL_SCALE * LANES + column] = lane.inv_vel_scale
 
 
 @njit(cache=True, inline="always")
@@ -919,12 +941,11 @@ def _scatter(lane, buffer, column):
     lane.rs_y = buffer[ROW_NEW_Y * LANES + column]
     lane.rs_xdot = buffer[ROW_NEW_XDOT * LANES + column]
     lane.rs_ydot = buffer[ROW_NEW_YDOT * LANES + column]
-    lane.rs_err_x = buffer[ROW_ERR_X * LANES + column]
-    lane.rs_err_y = buffer[ROW_ERR_Y * LANES + column]
-    lane.rs_err_xdot = buffer[ROW_ERR_XDOT * LANES + column]
-    lane.rs_err_ydot = buffer[ROW_ERR_YDOT * LANES + column]
     lane.rs_last_x = buffer[ROW_LAST_X * LANES + column]
     lane.rs_last_y = buffer[ROW_LAST_Y * LANES + column]
+    lane.rs_error = buffer[ROW_ERROR * LANES + column]
+    lane.rs_omega = buffer[ROW_OMEGA * LANES + column]
+    lane.rs_specific_energy = buffer[ROW_SPECIFIC_ENERGY * LANES + column]
 
 
 @njit(cache=True)
@@ -956,6 +977,8 @@ def _new_buffer():
         buffer[ROW_Y * LANES + column] = 1.0
         buffer[ROW_LEG_LENGTH * LANES + column] = 1.0
         buffer[ROW_K_OVER_M * LANES + column] = 1.0
+        buffer[ROW_INV_POS_SCALE * LANES + column] = 1.0
+        buffer[ROW_INV_VEL_SCALE * LANES + column] = 1.0
     return buffer
 
 

@@ -195,7 +195,8 @@ def interpolated_root(which, lo, hi, f_lo, f_hi, span, start, end, k_over_m, leg
         new = s - value / (slope * span) if slope != 0.0 else 0.5 * (a + b)
         if not (a < new < b):
             new = 0.5 * (a + b)
-        if abs(new - s) < 1e-10:
+        # ample: the root is refined on true steps; converging, this step's error is squared
+        if abs(new - s) < 1e-6:
             return new * span
         s = new
     return s * span

@@ -1,7 +1,7 @@
 """The integrators: facts about the embedded Runge–Kutta–Nyström pairs, and the seed's steps.
 
 The RKN steps themselves are unrolled from the tableaus into
-:mod:`pogo.core.rkn_kernels` (see :mod:`pogo.core.kernelgen`); the fixed steps
+:mod:`pogo.core.rkn_kernels` (written by ``tools/kernelgen.py``); the fixed steps
 of the seed's method live here, so a method can be swapped or compared
 without touching the model or the hybrid loop.
 """

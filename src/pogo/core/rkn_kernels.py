@@ -1,8 +1,9 @@
-"""Unrolled RKN steps on the lane buffer. Written by pogo.core.kernelgen: do not edit.
+"""Unrolled RKN steps on the lane buffer. Written by tools/kernelgen.py: do not edit.
 
 Buffer row ``r``, column ``c`` is element ``r * 32 + c``; the rows are
-x, y, xdot, ydot, accel_x, accel_y, step, k_over_m, leg_length, gravity, new_x, new_y,
-new_xdot, new_ydot, err_x, err_y, err_xdot, err_ydot, last_x, last_y.
+x, y, xdot, ydot, accel_x, accel_y, step, k_over_m, leg_length, gravity, inv_pos_scale,
+inv_vel_scale, new_x, new_y, new_xdot, new_ydot, err_x, err_y, err_xdot, err_ydot,
+last_x, last_y, error, omega, specific_energy.
 """
 
 import math
@@ -10,7 +11,7 @@ import math
 from numba import njit
 
 LANES = 32
-ROWS = 20
+ROWS = 25
 ROW_X = 0
 ROW_Y = 1
 ROW_XDOT = 2
@@ -21,16 +22,21 @@ ROW_STEP = 6
 ROW_K_OVER_M = 7
 ROW_LEG_LENGTH = 8
 ROW_GRAVITY = 9
-ROW_NEW_X = 10
-ROW_NEW_Y = 11
-ROW_NEW_XDOT = 12
-ROW_NEW_YDOT = 13
-ROW_ERR_X = 14
-ROW_ERR_Y = 15
-ROW_ERR_XDOT = 16
-ROW_ERR_YDOT = 17
-ROW_LAST_X = 18
-ROW_LAST_Y = 19
+ROW_INV_POS_SCALE = 10
+ROW_INV_VEL_SCALE = 11
+ROW_NEW_X = 12
+ROW_NEW_Y = 13
+ROW_NEW_XDOT = 14
+ROW_NEW_YDOT = 15
+ROW_ERR_X = 16
+ROW_ERR_Y = 17
+ROW_ERR_XDOT = 18
+ROW_ERR_YDOT = 19
+ROW_LAST_X = 20
+ROW_LAST_Y = 21
+ROW_ERROR = 22
+ROW_OMEGA = 23
+ROW_SPECIFIC_ENERGY = 24
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -46,6 +52,8 @@ def step_one_86(buffer, column):
     k_over_m = buffer[224 + column]
     leg_length = buffer[256 + column]
     gravity = buffer[288 + column]
+    inv_pos_scale = buffer[320 + column]
+    inv_vel_scale = buffer[352 + column]
     h2 = h * h
     sx = 0.0 + 0.00125 * ax0
     sy = 0.0 + 0.00125 * ay0
@@ -139,16 +147,34 @@ def step_one_86(buffer, column):
     err_v_y = (0.0 + -0.044557986852984274 * ay0 + 0.12183824530112887 * ay2 +
                -0.2088655633733638 * ay3 + 0.2631706098504384 * ay4 + -0.2088655633733638 * ay5 +
                0.12183824530112887 * ay6 + 0.10544201314701572 * ay7 + -0.15 * ay8)
-    buffer[320 + column] = x + h * vx + h2 * pos_x
-    buffer[352 + column] = y + h * vy + h2 * pos_y
-    buffer[384 + column] = vx + h * vel_x
-    buffer[416 + column] = vy + h * vel_y
-    buffer[448 + column] = h2 * err_x
-    buffer[480 + column] = h2 * err_y
-    buffer[512 + column] = h * err_v_x
-    buffer[544 + column] = h * err_v_y
-    buffer[576 + column] = ax8
-    buffer[608 + column] = ay8
+    nx = x + h * vx + h2 * pos_x
+    ny = y + h * vy + h2 * pos_y
+    nvx = vx + h * vel_x
+    nvy = vy + h * vel_y
+    ex = h2 * err_x
+    ey = h2 * err_y
+    evx = h * err_v_x
+    evy = h * err_v_y
+    length = math.sqrt(nx * nx + ny * ny)
+    inverse = 1.0 / length
+    rate = (nx * nvy - ny * nvx) * inverse * inverse
+    stretch = length - leg_length
+    pos_error = max(abs(ex), abs(ey)) * inv_pos_scale
+    vel_error = max(abs(evx), abs(evy)) * inv_vel_scale
+    buffer[384 + column] = nx
+    buffer[416 + column] = ny
+    buffer[448 + column] = nvx
+    buffer[480 + column] = nvy
+    buffer[512 + column] = ex
+    buffer[544 + column] = ey
+    buffer[576 + column] = evx
+    buffer[608 + column] = evy
+    buffer[640 + column] = ax8
+    buffer[672 + column] = ay8
+    buffer[704 + column] = max(pos_error, vel_error)
+    buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+    buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+                              + 0.5 * k_over_m * stretch * stretch)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -165,6 +191,8 @@ def step_all_86(buffer):
         k_over_m = buffer[224 + column]
         leg_length = buffer[256 + column]
         gravity = buffer[288 + column]
+        inv_pos_scale = buffer[320 + column]
+        inv_vel_scale = buffer[352 + column]
         h2 = h * h
         sx = 0.0 + 0.00125 * ax0
         sy = 0.0 + 0.00125 * ay0
@@ -264,16 +292,34 @@ def step_all_86(buffer):
                    -0.2088655633733638 * ay3 + 0.2631706098504384 * ay4 +
                    -0.2088655633733638 * ay5 + 0.12183824530112887 * ay6 +
                    0.10544201314701572 * ay7 + -0.15 * ay8)
-        buffer[320 + column] = x + h * vx + h2 * pos_x
-        buffer[352 + column] = y + h * vy + h2 * pos_y
-        buffer[384 + column] = vx + h * vel_x
-        buffer[416 + column] = vy + h * vel_y
-        buffer[448 + column] = h2 * err_x
-        buffer[480 + column] = h2 * err_y
-        buffer[512 + column] = h * err_v_x
-        buffer[544 + column] = h * err_v_y
-        buffer[576 + column] = ax8
-        buffer[608 + column] = ay8
+        nx = x + h * vx + h2 * pos_x
+        ny = y + h * vy + h2 * pos_y
+        nvx = vx + h * vel_x
+        nvy = vy + h * vel_y
+        ex = h2 * err_x
+        ey = h2 * err_y
+        evx = h * err_v_x
+        evy = h * err_v_y
+        length = math.sqrt(nx * nx + ny * ny)
+        inverse = 1.0 / length
+        rate = (nx * nvy - ny * nvx) * inverse * inverse
+        stretch = length - leg_length
+        pos_error = max(abs(ex), abs(ey)) * inv_pos_scale
+        vel_error = max(abs(evx), abs(evy)) * inv_vel_scale
+        buffer[384 + column] = nx
+        buffer[416 + column] = ny
+        buffer[448 + column] = nvx
+        buffer[480 + column] = nvy
+        buffer[512 + column] = ex
+        buffer[544 + column] = ey
+        buffer[576 + column] = evx
+        buffer[608 + column] = evy
+        buffer[640 + column] = ax8
+        buffer[672 + column] = ay8
+        buffer[704 + column] = max(pos_error, vel_error)
+        buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+        buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+                                  + 0.5 * k_over_m * stretch * stretch)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -289,6 +335,8 @@ def step_one_1210(buffer, column):
     k_over_m = buffer[224 + column]
     leg_length = buffer[256 + column]
     gravity = buffer[288 + column]
+    inv_pos_scale = buffer[320 + column]
+    inv_vel_scale = buffer[352 + column]
     h2 = h * h
     sx = 0.0 + 0.0002 * ax0
     sy = 0.0 + 0.0002 * ay0
@@ -508,16 +556,34 @@ def step_one_1210(buffer, column):
                0.22106138599523378 * ay10 + -0.17944618020981415 * ay11 +
                0.04489732194574983 * ay12 + -0.03270117761115586 * ay13 +
                0.015662325288859434 * ay14 + -0.029155189630077964 * ay15 + 0.025 * ay16)
-    buffer[320 + column] = x + h * vx + h2 * pos_x
-    buffer[352 + column] = y + h * vy + h2 * pos_y
-    buffer[384 + column] = vx + h * vel_x
-    buffer[416 + column] = vy + h * vel_y
-    buffer[448 + column] = h2 * err_x
-    buffer[480 + column] = h2 * err_y
-    buffer[512 + column] = h * err_v_x
-    buffer[544 + column] = h * err_v_y
-    buffer[576 + column] = ax16
-    buffer[608 + column] = ay16
+    nx = x + h * vx + h2 * pos_x
+    ny = y + h * vy + h2 * pos_y
+    nvx = vx + h * vel_x
+    nvy = vy + h * vel_y
+    ex = h2 * err_x
+    ey = h2 * err_y
+    evx = h * err_v_x
+    evy = h * err_v_y
+    length = math.sqrt(nx * nx + ny * ny)
+    inverse = 1.0 / length
+    rate = (nx * nvy - ny * nvx) * inverse * inverse
+    stretch = length - leg_length
+    pos_error = max(abs(ex), abs(ey)) * inv_pos_scale
+    vel_error = max(abs(evx), abs(evy)) * inv_vel_scale
+    buffer[384 + column] = nx
+    buffer[416 + column] = ny
+    buffer[448 + column] = nvx
+    buffer[480 + column] = nvy
+    buffer[512 + column] = ex
+    buffer[544 + column] = ey
+    buffer[576 + column] = evx
+    buffer[608 + column] = evy
+    buffer[640 + column] = ax16
+    buffer[672 + column] = ay16
+    buffer[704 + column] = max(pos_error, vel_error)
+    buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+    buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+                              + 0.5 * k_over_m * stretch * stretch)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -534,6 +600,8 @@ def step_all_1210(buffer):
         k_over_m = buffer[224 + column]
         leg_length = buffer[256 + column]
         gravity = buffer[288 + column]
+        inv_pos_scale = buffer[320 + column]
+        inv_vel_scale = buffer[352 + column]
         h2 = h * h
         sx = 0.0 + 0.0002 * ax0
         sy = 0.0 + 0.0002 * ay0
@@ -765,13 +833,31 @@ def step_all_1210(buffer):
                    -0.17944618020981415 * ay11 + 0.04489732194574983 * ay12 +
                    -0.03270117761115586 * ay13 + 0.015662325288859434 * ay14 +
                    -0.029155189630077964 * ay15 + 0.025 * ay16)
-        buffer[320 + column] = x + h * vx + h2 * pos_x
-        buffer[352 + column] = y + h * vy + h2 * pos_y
-        buffer[384 + column] = vx + h * vel_x
-        buffer[416 + column] = vy + h * vel_y
-        buffer[448 + column] = h2 * err_x
-        buffer[480 + column] = h2 * err_y
-        buffer[512 + column] = h * err_v_x
-        buffer[544 + column] = h * err_v_y
-        buffer[576 + column] = ax16
-        buffer[608 + column] = ay16
+        nx = x + h * vx + h2 * pos_x
+        ny = y + h * vy + h2 * pos_y
+        nvx = vx + h * vel_x
+        nvy = vy + h * vel_y
+        ex = h2 * err_x
+        ey = h2 * err_y
+        evx = h * err_v_x
+        evy = h * err_v_y
+        length = math.sqrt(nx * nx + ny * ny)
+        inverse = 1.0 / length
+        rate = (nx * nvy - ny * nvx) * inverse * inverse
+        stretch = length - leg_length
+        pos_error = max(abs(ex), abs(ey)) * inv_pos_scale
+        vel_error = max(abs(evx), abs(evy)) * inv_vel_scale
+        buffer[384 + column] = nx
+        buffer[416 + column] = ny
+        buffer[448 + column] = nvx
+        buffer[480 + column] = nvy
+        buffer[512 + column] = ex
+        buffer[544 + column] = ey
+        buffer[576 + column] = evx
+        buffer[608 + column] = evy
+        buffer[640 + column] = ax16
+        buffer[672 + column] = ay16
+        buffer[704 + column] = max(pos_error, vel_error)
+        buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+        buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+                                  + 0.5 * k_over_m * stretch * stretch)

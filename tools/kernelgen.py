@@ -8,13 +8,14 @@ compiler turns into vector instructions. The buffer's row length is a
 constant, so the compiler can see that the rows do not overlap. Since the two
 bodies are the same text, a run gets the same numbers in either.
 
-Run ``python -m pogo.core.kernelgen`` after changing a tableau or the buffer
-layout; a test checks that the module on disk is what this writes.
+Run ``python tools/kernelgen.py`` after changing a tableau or the buffer
+layout; a test checks that the module on disk is what this writes. It is a
+development tool, not part of the installed package.
 """
 
-from importlib import resources
-
-from pogo.core.tableaus import TABLEAUS
+import importlib.util
+import sys
+from pathlib import Path
 
 LANES = 32
 """Columns of the lane buffer: runs a batch steps in lockstep."""
@@ -22,14 +23,14 @@ LANES = 32
 # Rows of the lane buffer: the step a lane asks for, then the step it gets.
 ROWS = (
     "x", "y", "xdot", "ydot", "accel_x", "accel_y", "step", "k_over_m", "leg_length",
-    "gravity",
+    "gravity", "inv_pos_scale", "inv_vel_scale",
     "new_x", "new_y", "new_xdot", "new_ydot", "err_x", "err_y", "err_xdot", "err_ydot",
-    "last_x", "last_y",
+    "last_x", "last_y", "error", "omega", "specific_energy",
 )
 ROW = {name: i for i, name in enumerate(ROWS)}
 
 _PAIRS = (("rkn86", "86"), ("rkn1210", "1210"))
-_HEADER = '''"""Unrolled RKN steps on the lane buffer. Written by pogo.core.kernelgen: do not edit.
+_HEADER = '''"""Unrolled RKN steps on the lane buffer. Written by tools/kernelgen.py: do not edit.
 
 Buffer row ``r``, column ``c`` is element ``r * {lanes} + c``; the rows are
 {rows}.
@@ -67,6 +68,8 @@ def _weighted(weights, names):
 
 def _body(pair, column, indent):
     """Statements of one step for the lane in column ``column`` (an expression)."""
+    from pogo.core.tableaus import TABLEAUS
+
     table = TABLEAUS[pair]
     a, c = table["a"], table["c"]
     stages = c.shape[0]
@@ -78,7 +81,8 @@ def _body(pair, column, indent):
     out = [f"{pad}{v} = {cell(name)}" for v, name in (
         ("x", "x"), ("y", "y"), ("vx", "xdot"), ("vy", "ydot"), ("ax0", "accel_x"),
         ("ay0", "accel_y"), ("h", "step"), ("k_over_m", "k_over_m"),
-        ("leg_length", "leg_length"), ("gravity", "gravity"))]
+        ("leg_length", "leg_length"), ("gravity", "gravity"), ("inv_pos_scale", "inv_pos_scale"),
+        ("inv_vel_scale", "inv_vel_scale"))]
     out.append(f"{pad}h2 = h * h")
     for i in range(1, stages):
         for axis in ("x", "y"):
@@ -95,14 +99,33 @@ def _body(pair, column, indent):
             out += _wrap(f"{pad}{name}_{axis} = ",
                          _weighted(table[key], [f"a{axis}{i}" for i in range(stages)]), indent)
     last = stages - 1
+    out += [
+        f"{pad}nx = x + h * vx + h2 * pos_x",
+        f"{pad}ny = y + h * vy + h2 * pos_y",
+        f"{pad}nvx = vx + h * vel_x",
+        f"{pad}nvy = vy + h * vel_y",
+        f"{pad}ex = h2 * err_x",
+        f"{pad}ey = h2 * err_y",
+        f"{pad}evx = h * err_v_x",
+        f"{pad}evy = h * err_v_y",
+        # what step control and bookkeeping want at the new point (as in pogo.core.dynamics)
+        f"{pad}length = math.sqrt(nx * nx + ny * ny)",
+        f"{pad}inverse = 1.0 / length",
+        f"{pad}rate = (nx * nvy - ny * nvx) * inverse * inverse",
+        f"{pad}stretch = length - leg_length",
+        f"{pad}pos_error = max(abs(ex), abs(ey)) * inv_pos_scale",
+        f"{pad}vel_error = max(abs(evx), abs(evy)) * inv_vel_scale",
+    ]
     for name, value in (
-        ("new_x", "x + h * vx + h2 * pos_x"), ("new_y", "y + h * vy + h2 * pos_y"),
-        ("new_xdot", "vx + h * vel_x"), ("new_ydot", "vy + h * vel_y"),
-        ("err_x", "h2 * err_x"), ("err_y", "h2 * err_y"),
-        ("err_xdot", "h * err_v_x"), ("err_ydot", "h * err_v_y"),
+        ("new_x", "nx"), ("new_y", "ny"), ("new_xdot", "nvx"), ("new_ydot", "nvy"),
+        ("err_x", "ex"), ("err_y", "ey"), ("err_xdot", "evx"), ("err_ydot", "evy"),
         ("last_x", f"ax{last}"), ("last_y", f"ay{last}"),
+        ("error", "max(pos_error, vel_error)"),
+        ("omega", "math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)"),
     ):
         out.append(f"{pad}{cell(name)} = {value}")
+    out.append(f"{pad}{cell('specific_energy')} = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny")
+    out.append(f"{pad}                          + 0.5 * k_over_m * stretch * stretch)")
     return out
 
 
@@ -136,13 +159,20 @@ def _rows_text(rows):
     return "\n".join(lines)
 
 
+PACKAGE = Path(__file__).resolve().parent.parent / "src" / "pogo"
+
+
 def target():
     """Where the generated module lives."""
-    return resources.files("pogo.core").joinpath("rkn_kernels.py")
+    return PACKAGE / "core" / "rkn_kernels.py"
 
 
 if __name__ == "__main__":
-    path = target()
-    with open(str(path), "w", encoding="utf-8") as handle:
-        handle.write(source())
-    print(f"wrote {path}")
+    # Stand-in packages, so that pogo's __init__ files (which import the
+    # generated module, perhaps stale) are not run.
+    for name, folder in (("pogo", PACKAGE), ("pogo.core", PACKAGE / "core")):
+        spec = importlib.util.spec_from_file_location(
+            name, folder / "__init__.py", submodule_search_locations=[str(folder)])
+        sys.modules[name] = importlib.util.module_from_spec(spec)
+    target().write_text(source(), encoding="utf-8")
+    print(f"wrote {target()}")
