@@ -283,31 +283,47 @@ def run_points(points: np.ndarray, t_max: float, max_hops: int | None, integrato
     method = METHOD_IDS[integrator]
 
     def work(rows: slice) -> None:
-        run_batch(points[rows], t_max, hop_limit, method, rtol, dt, out[rows])
+        if rows.step in (None, 1):
+            run_batch(points[rows], t_max, hop_limit, method, rtol, dt, out[rows])
+            return
+        part = np.ascontiguousarray(points[rows])
+        summary = np.empty((part.shape[0], codes.N_SUMMARY))
+        run_batch(part, t_max, hop_limit, method, rtol, dt, summary)
+        out[rows] = summary
 
-    in_parallel(n, work, workers, chunk_size, progress)
+    in_parallel(n, work, workers, chunk_size, progress, interleaved=chunk_size is None)
     return out
 
 
 def in_parallel(n: int, job: Callable[[slice], None], workers: int | None = None,
                 chunk_size: int | None = None,
-                progress: Callable[[int], None] | None = None) -> None:
-    """Call ``job`` on consecutive slices of ``range(n)`` on ``workers`` threads.
+                progress: Callable[[int], None] | None = None,
+                interleaved: bool = False) -> None:
+    """Call ``job`` on slices of ``range(n)`` on ``workers`` threads.
 
     The jobs are compiled kernels that release the GIL and write disjoint rows,
-    so the result does not depend on the threads or the slicing. ``progress``
-    is called with the size of each finished slice, in order.
+    so the result does not depend on the threads or the slicing. Slices are
+    consecutive runs of ``chunk_size``, or with ``interleaved`` two per thread,
+    each taking every (2 ``workers``)-th row: the parts then cost alike even
+    when neighbouring rows do, and each is long, which the lockstep batch
+    kernels want. ``progress`` is called with the size of each finished
+    slice, in order.
     """
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError("workers", workers, "an integer >= 1")
-    if chunk_size is None:
-        chunk_size = max(1, min(4096, -(-n // (8 * workers))))
-    slices = [slice(start, min(n, start + chunk_size)) for start in range(0, n, chunk_size)]
+    if interleaved:
+        parts = max(1, min(n, 2 * workers)) if workers > 1 else 1
+        slices = [slice(k, n, parts) for k in range(parts)] if parts > 1 else [slice(0, n)]
+    else:
+        if chunk_size is None:
+            chunk_size = max(1, min(4096, -(-n // (8 * workers))))
+        slices = [slice(start, min(n, start + chunk_size))
+                  for start in range(0, n, chunk_size)]
 
     def run(rows: slice) -> int:
         job(rows)
-        return rows.stop - rows.start
+        return len(range(n)[rows])
 
     if workers == 1 or len(slices) <= 1:
         finished = map(run, slices)

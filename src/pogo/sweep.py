@@ -379,30 +379,14 @@ def _mismatch_message(path: Path, stored: str | None, wanted: dict[str, Any]) ->
             "it is never mixed with this one: choose another output or delete it")
 
 
-def _compute_across(points: np.ndarray, spec: SweepSpec, workers: int) -> np.ndarray:
-    """Points on ``workers`` threads, each taking every ``workers``-th point.
-
-    Interleaving balances the parts (neighbouring points cost alike), and each
-    part is long, so the lanes the kernel steps in lockstep stay full.
-    """
-    workers = max(1, min(workers, points.shape[0]))
-    parts = [np.ascontiguousarray(points[k::workers]) for k in range(workers)]
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        results = list(pool.map(lambda part: compute_block(
-            part, spec.t_max, spec.max_hops, spec.integrator, spec.rtol, spec.dt), parts))
-    summary = np.empty((points.shape[0], results[0].shape[1]))
-    for k, result in enumerate(results):
-        summary[k::workers] = result
-    return summary
-
-
 def _run_local(spec, todo, workers, on_block):
     blocks = spec.blocks()
     if workers > 1 and 0 < len(todo) < 4 * workers:
         # Too few blocks to keep every thread busy to the end: run them as one
         # interleaved batch (a few seconds of work at most), then save each.
         points = [spec.points(blocks[index]) for index in todo]
-        summary = _compute_across(np.concatenate(points), spec, workers)
+        summary = run_points(np.concatenate(points), spec.t_max, spec.max_hops, spec.integrator,
+                             spec.rtol, spec.dt, workers=workers)
         start = 0
         for index, block_points in zip(todo, points, strict=True):
             on_block(index, summary[start:start + block_points.shape[0]])
