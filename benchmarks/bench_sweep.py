@@ -61,14 +61,16 @@ def grid(n: int) -> dict[str, np.ndarray]:
     return {"leg_length": np.linspace(0.1, 0.55, n), "stiffness": np.linspace(50.0, 1000.0, n)}
 
 
-def timed_sweep(workers: int, n: int, repeats: int):
-    times = []
+def timed_sweeps(worker_counts: tuple[int, ...], n: int, repeats: int):
+    """Seconds per sweep for each worker count, interleaved so that noise hits all alike."""
+    times: dict[int, list[float]] = {w: [] for w in worker_counts}
     result = None
     for _ in range(repeats):
-        start = time.perf_counter()
-        result = pogo.sweep(ROBOT, STATE, grid(n), t_max=T_MAX, workers=workers)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), result
+        for workers in worker_counts:
+            start = time.perf_counter()
+            result = pogo.sweep(ROBOT, STATE, grid(n), t_max=T_MAX, workers=workers)
+            times[workers].append(time.perf_counter() - start)
+    return times, result
 
 
 def stream(n: int) -> dict:
@@ -88,13 +90,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller stream, fewer repeats")
     args = parser.parse_args()
-    repeats = 1 if args.quick else 3
+    repeats = 3 if args.quick else 9
     started = time.perf_counter()
     pogo.sweep(ROBOT, STATE, {"theta": [2.0]}, t_max=0.1)  # compile or load the kernels
 
     cores = default_workers()
-    one_s, result = timed_sweep(1, 100, repeats)
-    all_s, _ = timed_sweep(cores, 100, repeats)
+    times, result = timed_sweeps((1, cores), 100, repeats)
+    one_s, all_s = statistics.median(times[1]), statistics.median(times[cores])
     hops = int(result["hops"].where(result["hops"] > 0, 0).sum())
     outcomes = {o.value: int((result["outcome"] == o.code).sum()) for o in pogo.Outcome}
 
@@ -125,6 +127,9 @@ def main() -> None:
             "seconds_one_thread": one_s, f"seconds_{cores}_threads": all_s,
             "us_per_hop_per_core_one_thread": ours_us,
             f"us_per_hop_per_core_{cores}_threads": all_s * cores / hops * 1e6,
+            "best_us_per_hop_per_core_one_thread": min(times[1]) / hops * 1e6,
+            f"best_us_per_hop_per_core_{cores}_threads": min(times[cores]) * cores / hops * 1e6,
+            "repeats": repeats,
             "speedup": one_s / all_s,
         },
         "scipy_reference_sample": {
@@ -152,14 +157,18 @@ def render(r: dict) -> str:
         "",
         f"Leg length 0.1–0.55 m × spring constant 50–1000 N/m, the seed's robot and start at "
         f"ẋ = {r['study']['speed_m_s']} m/s, t_max = {r['study']['t_max_s']} s; {r['date']}, "
-        f"{cores} cores; `python benchmarks/bench_sweep.py`. Medians of repeated runs.",
+        f"{cores} cores; `python benchmarks/bench_sweep.py`. Medians (and best) of "
+        f"{g['repeats']} runs, one-thread and all-core runs interleaved. Target: at most "
+        "1 µs per hop per core.",
         "",
-        "| 100 × 100 sweep | seconds | hops | µs per hop per core |",
-        "|---|---|---|---|",
-        f"| 1 thread | {g['seconds_one_thread']:.2f} | {g['hops']} | "
-        f"{g['us_per_hop_per_core_one_thread']:.2f} |",
-        f"| {cores} threads | {g[f'seconds_{cores}_threads']:.2f} | {g['hops']} | "
-        f"{g[f'us_per_hop_per_core_{cores}_threads']:.2f} |",
+        "| 100 × 100 sweep | seconds | hops | µs per hop per core | best |",
+        "|---|---|---|---|---|",
+        f"| 1 thread | {g['seconds_one_thread']:.3f} | {g['hops']} | "
+        f"{g['us_per_hop_per_core_one_thread']:.2f} | "
+        f"{g['best_us_per_hop_per_core_one_thread']:.2f} |",
+        f"| {cores} threads | {g[f'seconds_{cores}_threads']:.3f} | {g['hops']} | "
+        f"{g[f'us_per_hop_per_core_{cores}_threads']:.2f} | "
+        f"{g[f'best_us_per_hop_per_core_{cores}_threads']:.2f} |",
         "",
         f"Speed-up on {cores} cores: {g['speedup']:.2f}×. Outcomes: "
         + ", ".join(f"{k} {v}" for k, v in g["outcomes"].items() if v) + ".",

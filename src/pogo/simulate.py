@@ -303,17 +303,17 @@ def in_parallel(n: int, job: Callable[[slice], None], workers: int | None = None
 
     The jobs are compiled kernels that release the GIL and write disjoint rows,
     so the result does not depend on the threads or the slicing. Slices are
-    consecutive runs of ``chunk_size``, or with ``interleaved`` two per thread,
-    each taking every (2 ``workers``)-th row: the parts then cost alike even
-    when neighbouring rows do, and each is long, which the lockstep batch
-    kernels want. ``progress`` is called with the size of each finished
+    consecutive runs of ``chunk_size``, or with ``interleaved`` one per thread,
+    each taking every ``workers``-th row: the parts then cost alike even when
+    neighbouring rows do, and each is as long as it can be, which the
+    lockstep batch kernels want. ``progress`` is called with the size of each finished
     slice, in order.
     """
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError("workers", workers, "an integer >= 1")
     if interleaved:
-        parts = max(1, min(n, 2 * workers)) if workers > 1 else 1
+        parts = max(1, min(n, workers))
         slices = [slice(k, n, parts) for k in range(parts)] if parts > 1 else [slice(0, n)]
     else:
         if chunk_size is None:
