@@ -64,7 +64,8 @@ def grid(n: int) -> dict[str, np.ndarray]:
 def timed_sweeps(worker_counts: tuple[int, ...], n: int, repeats: int):
     """Seconds per sweep for each worker count, interleaved so that noise hits all alike."""
     times: dict[int, list[float]] = {w: [] for w in worker_counts}
-    result = None
+    for workers in worker_counts:  # untimed: each thread's first call sets up its dispatch
+        result = pogo.sweep(ROBOT, STATE, grid(n), t_max=T_MAX, workers=workers)
     for _ in range(repeats):
         for workers in worker_counts:
             start = time.perf_counter()
@@ -130,6 +131,7 @@ def main() -> None:
             "best_us_per_hop_per_core_one_thread": min(times[1]) / hops * 1e6,
             f"best_us_per_hop_per_core_{cores}_threads": min(times[cores]) * cores / hops * 1e6,
             "repeats": repeats,
+            "seconds_all_runs": {str(w): t for w, t in times.items()},
             "speedup": one_s / all_s,
         },
         "scipy_reference_sample": {
