@@ -24,8 +24,8 @@ LANES = 32
 ROWS = (
     "x", "y", "xdot", "ydot", "accel_x", "accel_y", "step", "k_over_m", "leg_length",
     "gravity", "inv_pos_scale", "inv_vel_scale",
-    "new_x", "new_y", "new_xdot", "new_ydot", "err_x", "err_y", "err_xdot", "err_ydot",
-    "last_x", "last_y", "error", "omega", "specific_energy",
+    "new_x", "new_y", "new_xdot", "new_ydot", "last_x", "last_y", "error", "omega",
+    "specific_energy",
 )
 ROW = {name: i for i, name in enumerate(ROWS)}
 
@@ -43,7 +43,7 @@ from numba import njit
 '''
 
 
-def _wrap(head, terms, indent):
+def _wrap(head, terms):
     """``head`` followed by the sum of ``terms``, wrapped in parentheses under 100 columns."""
     text = head + " + ".join(terms)
     if len(text) <= 100:
@@ -86,8 +86,8 @@ def _body(pair, column, indent):
     out.append(f"{pad}h2 = h * h")
     for i in range(1, stages):
         for axis in ("x", "y"):
-            out += _wrap(f"{pad}s{axis} = ", _weighted(a[i, :i], [f"a{axis}{j}" for j in range(i)]),
-                         indent)
+            names = [f"a{axis}{j}" for j in range(i)]
+            out += _wrap(f"{pad}s{axis} = ", _weighted(a[i, :i], names))
         node = float(c[i])
         out.append(f"{pad}px = x + {node!r} * h * vx + h2 * sx")
         out.append(f"{pad}py = y + {node!r} * h * vy + h2 * sy")
@@ -97,7 +97,7 @@ def _body(pair, column, indent):
     for name, key in (("pos", "b"), ("vel", "bp"), ("err", "bt"), ("err_v", "bpt")):
         for axis in ("x", "y"):
             out += _wrap(f"{pad}{name}_{axis} = ",
-                         _weighted(table[key], [f"a{axis}{i}" for i in range(stages)]), indent)
+                         _weighted(table[key], [f"a{axis}{i}" for i in range(stages)]))
     last = stages - 1
     out += [
         f"{pad}nx = x + h * vx + h2 * pos_x",
@@ -118,7 +118,6 @@ def _body(pair, column, indent):
     ]
     for name, value in (
         ("new_x", "nx"), ("new_y", "ny"), ("new_xdot", "nvx"), ("new_ydot", "nvy"),
-        ("err_x", "ex"), ("err_y", "ey"), ("err_xdot", "evx"), ("err_ydot", "evy"),
         ("last_x", f"ax{last}"), ("last_y", f"ay{last}"),
         ("error", "max(pos_error, vel_error)"),
         ("omega", "math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)"),

@@ -273,8 +273,9 @@ def run_points(points: np.ndarray, t_max: float, max_hops: int | None, integrato
 
     Returns the kernel summaries, shape (n, ``codes.N_SUMMARY``). Each row is computed exactly
     as a single run computes it, so the result does not depend on ``workers``
-    or ``chunk_size``. ``progress`` is called with the number of rows finished
-    in each chunk.
+    or ``chunk_size``. Without ``chunk_size`` the rows are split interleaved,
+    one part per thread (see :func:`in_parallel`). ``progress`` is called with
+    the number of rows finished in each part or chunk.
     """
     t_max, max_hops, rtol, dt, _ = check_settings(t_max, max_hops, integrator, rtol, dt, None)
     n = points.shape[0]
@@ -306,12 +307,14 @@ def in_parallel(n: int, job: Callable[[slice], None], workers: int | None = None
     consecutive runs of ``chunk_size``, or with ``interleaved`` one per thread,
     each taking every ``workers``-th row: the parts then cost alike even when
     neighbouring rows do, and each is as long as it can be, which the
-    lockstep batch kernels want. ``progress`` is called with the size of each finished
-    slice, in order.
+    lockstep batch kernels want (with fewer rows than threads, one row each).
+    ``progress`` is called with the size of each finished slice, in order.
     """
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError("workers", workers, "an integer >= 1")
+    if n == 0:
+        return
     if interleaved:
         parts = max(1, min(n, workers))
         slices = [slice(k, n, parts) for k in range(parts)] if parts > 1 else [slice(0, n)]
@@ -365,7 +368,8 @@ def simulate_batch(
     workers : int, optional
         Threads to use (default: all cores available to the process).
     progress : callable, optional
-        Called with the number of points finished, chunk by chunk.
+        Called with the number of points finished, part by part (one part per
+        thread).
 
     Returns
     -------

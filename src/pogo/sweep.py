@@ -379,18 +379,20 @@ def _mismatch_message(path: Path, stored: str | None, wanted: dict[str, Any]) ->
             "it is never mixed with this one: choose another output or delete it")
 
 
-def _run_local(spec, todo, workers, on_block):
+def _run_local(spec, todo, workers, on_block, saving):
     blocks = spec.blocks()
     if workers > 1 and 0 < len(todo) < 4 * workers:
-        # Too few blocks to keep every thread busy to the end: run them as one
-        # interleaved batch (a few seconds of work at most), then save each.
-        points = [spec.points(blocks[index]) for index in todo]
-        summary = run_points(np.concatenate(points), spec.t_max, spec.max_hops, spec.integrator,
-                             spec.rtol, spec.dt, workers=workers)
-        start = 0
-        for index, block_points in zip(todo, points, strict=True):
-            on_block(index, summary[start:start + block_points.shape[0]])
-            start += block_points.shape[0]
+        # Too few blocks to keep every thread busy to the end: split them across the
+        # threads instead (interleaved, so the parts cost alike). In memory they run
+        # as one batch; to a store, block by block, each saved as it finishes.
+        for group in ([[index] for index in todo] if saving else [todo]):
+            points = [spec.points(blocks[index]) for index in group]
+            summary = run_points(np.concatenate(points), spec.t_max, spec.max_hops,
+                                 spec.integrator, spec.rtol, spec.dt, workers=workers)
+            start = 0
+            for index, block_points in zip(group, points, strict=True):
+                on_block(index, summary[start:start + block_points.shape[0]])
+                start += block_points.shape[0]
         return
     if workers == 1:
         for index in todo:
@@ -567,7 +569,7 @@ def sweep(
             _with_dask(spec, todo, scheduler, n_workers if workers is not None else None,
                        on_block)
         else:
-            _run_local(spec, todo, n_workers, on_block)
+            _run_local(spec, todo, n_workers, on_block, zarr_store is not None)
     except KeyboardInterrupt:
         if zarr_store is not None:
             raise SweepInterrupted(int(zarr_store.done.sum()), len(blocks),

@@ -24,9 +24,12 @@ single run leaves most of the processor idle. A batch therefore keeps a
 number of runs (lanes) in flight and advances them in lockstep: each lane is
 a small state machine (the record :data:`LANE`) that runs its scalar logic
 (flight, step control, event tests) until it needs its next RKN step, and
-then all lanes' steps are taken in one call of
-:mod:`~pogo.core.rkn_kernels`. A single run is the same
+then all lanes' steps are taken in one vectorised call of
+:mod:`~pogo.core.rkn_kernels` (or, once few lanes are left, lane by lane with
+the narrow kernel, which gives the same bits). A single run is the same
 machine with one lane, so a batch and a single run compute the same numbers.
+Only the adaptive (RKN) integrators run this way; the seed's fixed-step
+methods run one point after another (:mod:`pogo.core.hybrid`).
 
 References
 ----------
@@ -146,7 +149,7 @@ _B1 = "b1"
 LANE = np.dtype([
     # the point
     ("point", _I8), ("stiffness", _F8), ("leg_length", _F8), ("mass", _F8),
-    ("gravity", _F8), ("k_over_m", _F8), ("theta_i", _F8), ("sin_i", _F8), ("cos_i", _F8),
+    ("gravity", _F8), ("k_over_m", _F8), ("theta_i", _F8), ("cos_i", _F8),
     ("td_height", _F8), ("x0", _F8),
     # the run
     ("pc", _I8), ("phase", _I8), ("t", _F8), ("x", _F8), ("y", _F8), ("xdot", _F8),
@@ -164,13 +167,14 @@ LANE = np.dtype([
     ("foot_x", _F8), ("rel_x", _F8), ("rel_y", _F8), ("rel_xdot", _F8), ("rel_ydot", _F8),
     ("momentum", _F8), ("inv_pos_scale", _F8), ("inv_vel_scale", _F8), ("accel_x", _F8),
     ("accel_y", _F8), ("step", _F8), ("first_in_stance", _B1), ("at_contact", _B1), ("event", _I8),
-    ("stance_steps", _I8), ("trial", _F8), ("clamped", _B1), ("omega", _F8),
+    ("stance_steps", _I8), ("trial", _F8), ("clamped", _B1),
     ("omega_now", _F8),
     # the accepted step
     ("nx", _F8), ("ny", _F8), ("nvx", _F8), ("nvy", _F8), ("naccel_x", _F8),
     ("naccel_y", _F8), ("factor", _F8), ("new_momentum", _F8), ("best", _F8),
     ("ex", _F8), ("ey", _F8), ("evx", _F8), ("evy", _F8), ("lift_lo", _F8),
-    ("lift_hi", _F8), ("f_lo", _F8), ("f_hi", _F8),
+    ("lift_hi", _F8), ("f_lo", _F8), ("f_hi", _F8), ("n_omega", _F8),
+    ("n_specific_energy", _F8),
     # a root being located
     ("loc_which", _I8), ("loc_lo", _F8), ("loc_hi", _F8), ("loc_sign_lo", _B1),
     ("loc_tau", _F8), ("loc_tol", _F8), ("loc_iterations", _I8), ("loc_resume", _I8),
@@ -178,11 +182,18 @@ LANE = np.dtype([
     # the step this lane asks for: from (x, y, ẋ, ẏ, ẍ, ÿ) about the foot, over rq_step
     ("rq_x", _F8), ("rq_y", _F8), ("rq_xdot", _F8), ("rq_ydot", _F8), ("rq_accel_x", _F8),
     ("rq_accel_y", _F8), ("rq_step", _F8),
-    # the step it got: new position and velocity, error estimates, last stage
+    # the step it got: new position and velocity, the last stage's acceleration, the
+    # scaled error norm (accept at <= 1), and the local frequency and specific energy
+    # at the new point
     ("rs_x", _F8), ("rs_y", _F8), ("rs_xdot", _F8), ("rs_ydot", _F8), ("rs_last_x", _F8),
     ("rs_last_y", _F8), ("rs_error", _F8), ("rs_omega", _F8), ("rs_specific_energy", _F8),
 ])
-"""State of one run in flight: the point, the run so far, and where it resumes."""
+"""State of one run in flight: the point, the run so far, and where it resumes.
+
+SI units throughout: lengths m, times s, speeds m/s, accelerations m/s², rates
+(``omega_now``, ``n_omega``) rad/s, specific energies J/kg; ``inv_pos_scale``
+is 1/m and ``inv_vel_scale`` s/m (the reciprocal local error bounds).
+"""
 
 
 @njit(cache=True)
@@ -195,9 +206,8 @@ def _load(lane, point, stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot
     lane.gravity = gravity
     lane.k_over_m = stiffness / mass
     lane.theta_i = theta_i
-    lane.sin_i = math.sin(theta_i)
     lane.cos_i = math.cos(theta_i)
-    lane.td_height = leg_length * lane.sin_i
+    lane.td_height = leg_length * math.sin(theta_i)
     lane.x0 = x0
     lane.pc = _PC_START
     lane.phase = 0
@@ -232,7 +242,7 @@ def _load(lane, point, stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot
 
 @njit(cache=True, inline="always")
 def _request(lane, step):
-    """Ask for an RKN step of length ``step`` from the start of the current stance step."""
+    """Ask for an RKN step of ``step`` seconds from the start of the current stance step."""
     lane.rq_x = lane.rel_x
     lane.rq_y = lane.rel_y
     lane.rq_xdot = lane.rel_xdot
@@ -386,7 +396,7 @@ def _record_flight(lane, sample_dt, samples, events, record):
 def _local_frequency(rel_x, rel_y, momentum, k_over_m, gravity):
     """Rate (rad/s) of the fastest local motion in stance: spring, rotation, gravity.
 
-    The wide RKN kernels compute the same at the end of each step.
+    The RKN kernels (wide and narrow) compute the same at the end of each step.
     """
     inverse = 1.0 / math.sqrt(rel_x * rel_x + rel_y * rel_y)
     thetadot = momentum * inverse * inverse
@@ -437,7 +447,6 @@ def _trial(lane, t_max):
         lane.failure = codes.STEP_UNDERFLOW
         lane.pc = _PC_END_STANCE
         return False
-    lane.omega = omega_eff
     lane.trial = trial
     lane.clamped = clamped
     _request(lane, trial)
@@ -448,6 +457,8 @@ def _trial(lane, t_max):
 @njit(cache=True)
 def _begin_locate(lane, which, lo, hi, f_lo, f_hi, resume):
     """Start locating a sign change of event function ``which`` in (lo, hi] of this step.
+
+    ``lo`` and ``hi`` are seconds into the step.
 
     ``f_lo`` and ``f_hi`` are its values at ``lo`` and ``hi``.
     A guess from quintic Hermite interpolation is refined by Newton's method on
@@ -500,7 +511,7 @@ def _locate_step(lane):
         hi = lane.loc_hi
         if slope != 0.0:
             delta = -value / slope
-            if abs(delta) * lane.omega <= TAYLOR_REACH and lo <= tau + delta <= hi:
+            if abs(delta) * lane.omega_now <= TAYLOR_REACH and lo <= tau + delta <= hi:
                 tau_f, fx, fy, fvx, fvy = taylor_finish(
                     which, tau, delta, nx, ny, nvx, nvy, lane.loc_tol, k_over_m, leg_length,
                     gravity)
@@ -581,6 +592,9 @@ def _trial_done(lane, fsal, exponent, full_growth):
     lane.ny = ny
     lane.nvx = nvx
     lane.nvy = nvy
+    # kept apart: an event search in this step overwrites the rs_* fields
+    lane.n_omega = lane.rs_omega
+    lane.n_specific_energy = lane.rs_specific_energy
     lane.naccel_x = naccel_x
     lane.naccel_y = naccel_y
     lane.best = trial + 1.0
@@ -767,8 +781,8 @@ def _commit(lane):
         lane.accel_x = lane.naccel_x
         lane.accel_y = lane.naccel_y
         lane.momentum = lane.new_momentum
-        lane.omega_now = lane.rs_omega
-        err = abs(lane.rs_specific_energy - lane.specific_energy0) / abs(lane.specific_energy0)
+        lane.omega_now = lane.n_omega
+        err = abs(lane.n_specific_energy - lane.specific_energy0) / abs(lane.specific_energy0)
         lane.max_energy_error = max(lane.max_energy_error, err)
     lane.at_contact = False
     rel_x = lane.rel_x
@@ -1076,9 +1090,24 @@ def _refill(lane, points, next_point, out):
 def run_adaptive_batch(points, t_max, max_hops, rtol, method, out):
     """Run every row of ``points`` as :func:`run_adaptive` would, ``LANES`` runs in lockstep.
 
-    Rows are ``(k, l0, m, g, x, ẋ, y, ẏ, θ_I)`` in SI units; summaries go to
-    the rows of ``out``, an invalid start getting outcome ``codes.INVALID``
-    and NaN elsewhere. Each row equals the single run bit for bit.
+    Each row equals the single run bit for bit.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 9)
+        Rows of ``(k, l0, m, g, x, ẋ, y, ẏ, θ_I)`` in SI units (N/m, m, kg,
+        m/s², m, m/s, m, m/s, rad).
+    t_max : float
+        Time limit of every run, s.
+    max_hops : int
+        Stop at the apex after this many liftoffs; negative for no limit.
+    rtol : float
+        Local error bound, as for :func:`run_adaptive`.
+    method : int
+        ``codes.METHOD_RKN86`` or ``codes.METHOD_RKN1210``.
+    out : ndarray, shape (n, codes.N_SUMMARY)
+        Summaries (see :func:`run_adaptive`); an invalid start gets outcome
+        ``codes.INVALID`` and NaN elsewhere.
     """
     lanes = np.zeros(LANES, LANE)
     order = np.empty(LANES, np.int64)

@@ -279,7 +279,8 @@ def run_fixed_step(stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot0, t
     foot height is not positive while descending, with the leg at θ_I through
     the mass (so the spring starts slightly compressed); liftoff at the first
     step with l ≥ l0 and l̇ > 0; the termination rules are tested after every
-    step. Arguments and the returned tuple are as for :func:`run_adaptive`;
+    step. Arguments and the returned tuple are as for
+    :func:`~pogo.core.adaptive.run_adaptive`;
     the summary's ``accepted_steps`` is the number of steps survived.
     """
     k_over_m = stiffness / mass

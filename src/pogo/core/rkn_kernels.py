@@ -2,8 +2,8 @@
 
 Buffer row ``r``, column ``c`` is element ``r * 32 + c``; the rows are
 x, y, xdot, ydot, accel_x, accel_y, step, k_over_m, leg_length, gravity, inv_pos_scale,
-inv_vel_scale, new_x, new_y, new_xdot, new_ydot, err_x, err_y, err_xdot, err_ydot,
-last_x, last_y, error, omega, specific_energy.
+inv_vel_scale, new_x, new_y, new_xdot, new_ydot, last_x, last_y, error, omega,
+specific_energy.
 """
 
 import math
@@ -11,7 +11,7 @@ import math
 from numba import njit
 
 LANES = 32
-ROWS = 25
+ROWS = 21
 ROW_X = 0
 ROW_Y = 1
 ROW_XDOT = 2
@@ -28,15 +28,11 @@ ROW_NEW_X = 12
 ROW_NEW_Y = 13
 ROW_NEW_XDOT = 14
 ROW_NEW_YDOT = 15
-ROW_ERR_X = 16
-ROW_ERR_Y = 17
-ROW_ERR_XDOT = 18
-ROW_ERR_YDOT = 19
-ROW_LAST_X = 20
-ROW_LAST_Y = 21
-ROW_ERROR = 22
-ROW_OMEGA = 23
-ROW_SPECIFIC_ENERGY = 24
+ROW_LAST_X = 16
+ROW_LAST_Y = 17
+ROW_ERROR = 18
+ROW_OMEGA = 19
+ROW_SPECIFIC_ENERGY = 20
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -165,15 +161,11 @@ def step_one_86(buffer, column):
     buffer[416 + column] = ny
     buffer[448 + column] = nvx
     buffer[480 + column] = nvy
-    buffer[512 + column] = ex
-    buffer[544 + column] = ey
-    buffer[576 + column] = evx
-    buffer[608 + column] = evy
-    buffer[640 + column] = ax8
-    buffer[672 + column] = ay8
-    buffer[704 + column] = max(pos_error, vel_error)
-    buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
-    buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+    buffer[512 + column] = ax8
+    buffer[544 + column] = ay8
+    buffer[576 + column] = max(pos_error, vel_error)
+    buffer[608 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+    buffer[640 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
                               + 0.5 * k_over_m * stretch * stretch)
 
 
@@ -310,15 +302,11 @@ def step_all_86(buffer):
         buffer[416 + column] = ny
         buffer[448 + column] = nvx
         buffer[480 + column] = nvy
-        buffer[512 + column] = ex
-        buffer[544 + column] = ey
-        buffer[576 + column] = evx
-        buffer[608 + column] = evy
-        buffer[640 + column] = ax8
-        buffer[672 + column] = ay8
-        buffer[704 + column] = max(pos_error, vel_error)
-        buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
-        buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+        buffer[512 + column] = ax8
+        buffer[544 + column] = ay8
+        buffer[576 + column] = max(pos_error, vel_error)
+        buffer[608 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+        buffer[640 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
                                   + 0.5 * k_over_m * stretch * stretch)
 
 
@@ -574,15 +562,11 @@ def step_one_1210(buffer, column):
     buffer[416 + column] = ny
     buffer[448 + column] = nvx
     buffer[480 + column] = nvy
-    buffer[512 + column] = ex
-    buffer[544 + column] = ey
-    buffer[576 + column] = evx
-    buffer[608 + column] = evy
-    buffer[640 + column] = ax16
-    buffer[672 + column] = ay16
-    buffer[704 + column] = max(pos_error, vel_error)
-    buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
-    buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+    buffer[512 + column] = ax16
+    buffer[544 + column] = ay16
+    buffer[576 + column] = max(pos_error, vel_error)
+    buffer[608 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+    buffer[640 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
                               + 0.5 * k_over_m * stretch * stretch)
 
 
@@ -851,13 +835,9 @@ def step_all_1210(buffer):
         buffer[416 + column] = ny
         buffer[448 + column] = nvx
         buffer[480 + column] = nvy
-        buffer[512 + column] = ex
-        buffer[544 + column] = ey
-        buffer[576 + column] = evx
-        buffer[608 + column] = evy
-        buffer[640 + column] = ax16
-        buffer[672 + column] = ay16
-        buffer[704 + column] = max(pos_error, vel_error)
-        buffer[736 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
-        buffer[768 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
+        buffer[512 + column] = ax16
+        buffer[544 + column] = ay16
+        buffer[576 + column] = max(pos_error, vel_error)
+        buffer[608 + column] = math.sqrt(k_over_m + 3.0 * rate * rate + gravity * inverse)
+        buffer[640 + column] = (0.5 * (nvx * nvx + nvy * nvy) + gravity * ny
                                   + 0.5 * k_over_m * stretch * stretch)
