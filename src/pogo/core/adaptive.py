@@ -123,7 +123,6 @@ _FULL_GROWTH_1210 = _full_growth_below(TABLEAUS["rkn1210"]["embedded_order"])
 _LIFTOFF_FOUND = 100
 
 # Where a lane resumes (its program counter).
-_PC_START = 0
 _PC_FLIGHT = 1
 _PC_TRIAL = 2
 _PC_TRIAL_DONE = 3
@@ -209,7 +208,7 @@ def _load(lane, point, stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot
     lane.cos_i = math.cos(theta_i)
     lane.td_height = leg_length * math.sin(theta_i)
     lane.x0 = x0
-    lane.pc = _PC_START
+    lane.pc = _PC_FLIGHT
     lane.phase = 0
     lane.t = 0.0
     lane.x = x0
@@ -916,8 +915,6 @@ def _advance(lane, method, t_max, max_hops, rtol, recording, sampling):
             if sampling:
                 return _WANTS_IO
             _commit(lane)
-        elif pc == _PC_START:
-            lane.pc = _PC_FLIGHT
         elif pc == _PC_FLIGHT:
             _flight(lane, t_max, max_hops)
             if lane.pc == _PC_FLIGHT:
