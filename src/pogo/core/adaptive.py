@@ -43,7 +43,6 @@ from numba import njit
 
 from pogo.core import codes
 from pogo.core.dynamics import (
-    mechanical_energy,
     polar_from_relative,
     stance_acceleration,
 )
@@ -155,7 +154,7 @@ LANE = np.dtype([
     ("ydot", _F8), ("hops", _I8), ("outcome", _I8), ("detail", _I8), ("failure", _I8),
     ("accepted", _I8), ("rejected", _I8), ("step_proposal", _F8), ("end_length", _F8),
     ("end_theta", _F8), ("end_length_rate", _F8), ("end_thetadot", _F8), ("at_start", _B1),
-    ("in_stance", _B1), ("phase_limit_hit", _B1), ("energy0", _F8),
+    ("in_stance", _B1), ("phase_limit_hit", _B1),
     ("max_energy_error", _F8), ("specific_energy0", _F8), ("n_events", _I8),
     ("n_samples", _I8), ("next_sample", _I8),
     # what the last phase has left to record (_RECORD_*), and what it needs
@@ -229,8 +228,6 @@ def _load(lane, point, stiffness, leg_length, mass, gravity, x0, xdot0, y0, ydot
     lane.at_start = True
     lane.in_stance = False
     lane.phase_limit_hit = True
-    lane.energy0 = mechanical_energy(mass, stiffness, leg_length, gravity, y0, xdot0, ydot0,
-                                     leg_length)
     lane.max_energy_error = 0.0
     lane.specific_energy0 = 0.5 * (xdot0 * xdot0 + ydot0 * ydot0) + gravity * y0
     lane.pending = _RECORD_NONE
@@ -252,11 +249,18 @@ def _request(lane, step):
 
 
 @njit(cache=True, inline="always")
-def _track_energy(lane, y, xdot, ydot, length):
-    energy = mechanical_energy(lane.mass, lane.stiffness, lane.leg_length, lane.gravity, y,
-                               xdot, ydot, length)
-    err = abs(energy - lane.energy0) / abs(lane.energy0)
+def _note_energy(lane, specific_energy):
+    """Fold the energy per unit mass (J/kg) at a state into the run's largest relative error."""
+    err = abs(specific_energy - lane.specific_energy0) / abs(lane.specific_energy0)
     lane.max_energy_error = max(lane.max_energy_error, err)
+
+
+@njit(cache=True, inline="always")
+def _track_energy(lane, y, xdot, ydot, length):
+    """:func:`_note_energy` at a state off the RKN grid (the kernels return theirs)."""
+    stretch = length - lane.leg_length
+    _note_energy(lane, 0.5 * (xdot * xdot + ydot * ydot) + lane.gravity * y
+                 + 0.5 * lane.k_over_m * stretch * stretch)
 
 
 _RECORD_NONE = 0
@@ -781,8 +785,7 @@ def _commit(lane):
         lane.accel_y = lane.naccel_y
         lane.momentum = lane.new_momentum
         lane.omega_now = lane.n_omega
-        err = abs(lane.n_specific_energy - lane.specific_energy0) / abs(lane.specific_energy0)
-        lane.max_energy_error = max(lane.max_energy_error, err)
+        _note_energy(lane, lane.n_specific_energy)
     lane.at_contact = False
     rel_x = lane.rel_x
     rel_y = lane.rel_y
